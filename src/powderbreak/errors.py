@@ -1,0 +1,32 @@
+"""Exception types raised by powderbreak.
+
+Every error a user can cause by bad input derives from :class:`PowderbreakError`;
+the command line turns those into a one-paragraph message and a non-zero exit code.
+"""
+
+
+class PowderbreakError(Exception):
+    """Base class of all errors caused by invalid input or an impossible request."""
+
+
+class ParameterError(PowderbreakError, ValueError):
+    """A physical parameter is outside its allowed range."""
+
+
+class SceneError(PowderbreakError, ValueError):
+    """A scene file is malformed: unknown key, wrong type, bad value or missing file."""
+
+
+class RegistryError(PowderbreakError, KeyError):
+    """A name was looked up in a registry that does not hold it."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class ValidityWarning(UserWarning):
+    """A model is used outside the range where it is valid (the result is still returned)."""
+
+
+class StokesRangeWarning(ValidityWarning):
+    """Stokes drag used at a particle Reynolds number above 1."""

@@ -1,0 +1,264 @@
+r"""Hertz contact of two elastic spheres and the critical energy (report §5).
+
+With 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2, 1/a* = 1/a1 + 1/a2 and z the mutual approach:
+
+* P = (4/3) E* a*^{1/2} z^{3/2}                          (5.3)
+* a_c² = a* z,  a_c = (3 P a* / (4 E*))^{1/3}             (5.4)
+* p0 = 3P/(2π a_c²) = (2E*/π)(z/a*)^{1/2}                 (5.2)
+* p(r) = p0 (1 − (r/a_c)²)^{1/2}                           (5.1, corrected: the report lost the root)
+* failure when p0 = σ_f: z_f = a* (π σ_f / (2E*))²        (5.7, corrected)
+* E_r = ∫0^{z_f} P dz = (8/15) E* a*^{1/2} z_f^{5/2}       (5.6, corrected)
+      = (π⁵/60) a*³ σ_f⁵ / E*⁴                            (5.8, as printed)
+* relative kinetic energy ½ m* V² with m* = m1 m2/(m1 + m2) (5.5, corrected: the report
+  writes m); the yield velocity V_y solves ½ m* V_y² = E_r.
+
+The Huber (1904) stress field under the Hertz pressure, its axis and surface limits, and the
+two-cylinder field (5.9) serve as oracles for the finite-element models. Stresses are
+tension-positive, z is the depth into the body measured from the surface.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import check_positive, check_real, positive_array
+from .parameters import Material
+
+
+# --- effective quantities --------------------------------------------------------------------
+
+def effective_modulus(young_1, poisson_1, young_2=None, poisson_2=None):
+    """E* (Pa) from 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2; the second body defaults to the first."""
+    young_2 = young_1 if young_2 is None else young_2
+    poisson_2 = poisson_1 if poisson_2 is None else poisson_2
+    return 1.0 / ((1 - np.asarray(poisson_1) ** 2) / np.asarray(young_1, float)
+                  + (1 - np.asarray(poisson_2) ** 2) / np.asarray(young_2, float))
+
+
+def effective_modulus_from_pair(material_1: Material, material_2: Material | None = None):
+    """E* (Pa) of two materials (the second defaults to the first)."""
+    material_2 = material_1 if material_2 is None else material_2
+    return effective_modulus(material_1.young_modulus, material_1.poisson_ratio,
+                             material_2.young_modulus, material_2.poisson_ratio)
+
+
+def effective_radius(radius_1, radius_2=np.inf):
+    """a* (m) from 1/a* = 1/a1 + 1/a2; ``radius_2 = inf`` is a sphere on a plane."""
+    r1 = positive_array("radius_1", radius_1)
+    r2 = positive_array("radius_2", radius_2)
+    return 1.0 / (1.0 / r1 + 1.0 / r2)
+
+
+def sphere_mass(radius, density):
+    """m = (4/3)π a³ ρ (kg) of a sphere of envelope density ρ (kg/m³)."""
+    return 4.0 / 3.0 * np.pi * np.asarray(radius, float) ** 3 * density
+
+
+def reduced_mass(mass_1, mass_2):
+    """m* = m1 m2/(m1 + m2) (kg)."""
+    m1, m2 = np.asarray(mass_1, float), np.asarray(mass_2, float)
+    return m1 * m2 / (m1 + m2)
+
+
+# --- Hertz relations ---------------------------------------------------------------------------
+
+def contact_force(approach, eff_radius, eff_modulus):
+    """P (N) at mutual approach z (m): P = (4/3) E* a*^{1/2} z^{3/2} (5.3)."""
+    z = np.asarray(approach, float)
+    return 4.0 / 3.0 * eff_modulus * np.sqrt(eff_radius) * z**1.5
+
+
+def contact_radius(force, eff_radius, eff_modulus):
+    """a_c (m) = (3 P a*/(4 E*))^{1/3} (5.4)."""
+    return np.cbrt(3.0 * np.asarray(force, float) * eff_radius / (4.0 * eff_modulus))
+
+
+def approach_from_contact_radius(a_c, eff_radius):
+    """z = a_c²/a* (m) (5.4)."""
+    return np.asarray(a_c, float) ** 2 / eff_radius
+
+
+def peak_pressure(force, a_c):
+    """p0 = 3P/(2π a_c²) (Pa) (5.2)."""
+    return 3.0 * np.asarray(force, float) / (2.0 * np.pi * np.asarray(a_c, float) ** 2)
+
+
+def hertz_pressure(r, a_c, p0):
+    """p(r) = p0 (1 − (r/a_c)²)^{1/2} for r < a_c, zero outside (5.1, corrected)."""
+    x = np.asarray(r, float) / a_c
+    return p0 * np.sqrt(np.clip(1.0 - x * x, 0.0, None))
+
+
+def failure_approach(eff_radius, eff_modulus, failure_stress):
+    """z_f (m) at which p0 reaches σ_f: z_f = a* (πσ_f/(2E*))² (5.7, corrected)."""
+    return eff_radius * (np.pi * failure_stress / (2.0 * eff_modulus)) ** 2
+
+
+def compression_work(approach, eff_radius, eff_modulus):
+    """∫0^z P dz' = (8/15) E* a*^{1/2} z^{5/2} (J) (5.6, corrected)."""
+    return 8.0 / 15.0 * eff_modulus * np.sqrt(eff_radius) * np.asarray(approach, float) ** 2.5
+
+
+def critical_energy_from_effective(eff_radius, eff_modulus, failure_stress):
+    """E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴ (J) (5.8)."""
+    return np.pi**5 / 60.0 * np.asarray(eff_radius, float) ** 3 * failure_stress**5 / eff_modulus**4
+
+
+def critical_energy(radius_1, radius_2, material_1: Material, material_2: Material | None = None):
+    """Energy (J) at which the peak Hertz pressure of a collision reaches σ_f, (5.8).
+
+    Parameters
+    ----------
+    radius_1, radius_2 : particle radii (m), broadcastable arrays; ``radius_2 = inf`` for a
+        flat wall.
+    material_1 : material of particle 1, whose contact yield stress σ_f is the failure
+        criterion (the energy that breaks particle 1).
+    material_2 : material of the second body; defaults to ``material_1``.
+
+    Returns
+    -------
+    E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴, vectorised and symmetric in the radii.
+    """
+    a_star = effective_radius(radius_1, radius_2)
+    e_star = effective_modulus_from_pair(material_1, material_2)
+    return critical_energy_from_effective(a_star, e_star, material_1.contact_yield_stress)
+
+
+def yield_velocity(radius_1, radius_2, material_1: Material, material_2: Material | None = None):
+    """Relative speed V_y (m/s) with ½ m* V_y² = E_r (5.5, with the reduced mass)."""
+    material_2 = material_1 if material_2 is None else material_2
+    m_star = reduced_mass(sphere_mass(radius_1, material_1.density),
+                          sphere_mass(radius_2, material_2.density))
+    return np.sqrt(2.0 * critical_energy(radius_1, radius_2, material_1, material_2) / m_star)
+
+
+def collision_energy(radius_1, radius_2, relative_speed, density_1, density_2=None):
+    """Kinetic energy of the relative motion ½ m* V² (J) of a head-on collision."""
+    density_2 = density_1 if density_2 is None else density_2
+    m_star = reduced_mass(sphere_mass(radius_1, density_1), sphere_mass(radius_2, density_2))
+    return 0.5 * m_star * np.asarray(relative_speed, float) ** 2
+
+
+def johnson_yield_velocity(eff_modulus, yield_stress, density):
+    """Yield-onset impact speed (m/s) from Johnson (1985, §11.3): ρV_y²/Y = 26 (Y/E*)⁴."""
+    return np.sqrt(26.0 * yield_stress * (yield_stress / eff_modulus) ** 4 / density)
+
+
+# --- analytic stress fields (oracles) ----------------------------------------------------------
+
+@dataclass(frozen=True)
+class AxisymmetricStress:
+    """Stress components (Pa, tension positive) at points (r, z); arrays of one shape."""
+
+    sigma_r: np.ndarray
+    sigma_theta: np.ndarray
+    sigma_z: np.ndarray
+    tau_rz: np.ndarray
+
+    def principal(self) -> np.ndarray:
+        """Principal stresses, sorted descending, stacked on the last axis (Pa)."""
+        c = 0.5 * (self.sigma_r + self.sigma_z)
+        rad = np.hypot(0.5 * (self.sigma_r - self.sigma_z), self.tau_rz)
+        return -np.sort(-np.stack([c + rad, c - rad, self.sigma_theta], axis=-1), axis=-1)
+
+    def max_shear(self) -> np.ndarray:
+        """½(σ1 − σ3) (Pa)."""
+        p = self.principal()
+        return 0.5 * (p[..., 0] - p[..., 2])
+
+    def von_mises(self) -> np.ndarray:
+        """von Mises equivalent stress (Pa)."""
+        p = self.principal()
+        return np.sqrt(0.5 * ((p[..., 0] - p[..., 1]) ** 2 + (p[..., 1] - p[..., 2]) ** 2
+                              + (p[..., 2] - p[..., 0]) ** 2))
+
+
+def huber_stress(r, z, contact_radius, peak_pressure, poisson_ratio) -> AxisymmetricStress:
+    """Stress field in an elastic half-space under the Hertz pressure (Huber 1904).
+
+    Johnson, *Contact Mechanics* (1985), eqs 3.44–3.45, written here in a form free of
+    cancellation and of 0/0 on the axis and on the surface (MODEL.md §5):
+    with A = r² + z² − a², S = (A² + 4a²z²)^{1/2}, u = (A + S)/2 and w = z/√u,
+    w = ((S − A)/2)^{1/2}/a, u = 2a²z²/(S − A) for A < 0, and
+    (a²/r²)(1 − w³) = 2a²(1 + w + w²)/((r² + z² + a² + S)(1 + w)).
+
+    Parameters
+    ----------
+    r, z : radial distance from the load axis and depth below the surface (m), ≥ 0,
+        broadcastable.
+    contact_radius : a_c (m) > 0.  peak_pressure : p0 (Pa).  poisson_ratio : ν in (−1, 0.5].
+
+    Returns
+    -------
+    AxisymmetricStress in Pa (tension positive).
+    """
+    a = check_positive("contact_radius", contact_radius)
+    nu = check_real("poisson_ratio", poisson_ratio, lower=-1.0, upper=0.5, upper_open=False)
+    r, z = np.broadcast_arrays(np.asarray(r, float), np.asarray(z, float))
+    if np.any(r < 0) or np.any(z < 0):
+        raise ValueError("huber_stress: r and z must be >= 0 (z is the depth into the body)")
+    r, z = r / a, z / a  # work in units of a
+    A = r * r + z * z - 1.0
+    S = np.sqrt(A * A + 4.0 * z * z)
+    w = np.sqrt(np.clip(0.5 * (S - A), 0.0, None))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(A >= 0, 0.5 * (A + S), 2.0 * z * z / (S - A))
+    u = np.where(np.isfinite(u), u, 0.0)
+    su = np.sqrt(u)
+    T = 2.0 * (1.0 + w + w * w) / ((r * r + z * z + 1.0 + S) * (1.0 + w))
+    # √u·arctan(1/√u) → 0 as u → 0; arctan2 keeps it finite there.
+    atan_term = su * np.arctan2(1.0, su)
+    denom = u + w * w
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zz = np.where(denom > 0, w**3 / denom, 0.0)                  # (z/√u)³ a²u/(u² + a²z²)
+        trz = np.where(denom > 0, -r * z * w / (denom * (1.0 + u)), 0.0)
+    frac = (1.0 - nu) * u / (1.0 + u)
+    sig_r = (1 - 2 * nu) / 3 * T + zz + w * (frac + (1 + nu) * atan_term - 2.0)
+    sig_t = -(1 - 2 * nu) / 3 * T - w * (2 * nu + frac - (1 + nu) * atan_term)
+    sig_z = -zz
+    p0 = float(peak_pressure)
+    return AxisymmetricStress(p0 * sig_r, p0 * sig_t, p0 * sig_z, p0 * trz)
+
+
+def huber_axis_stress(z, contact_radius, peak_pressure, poisson_ratio):
+    """(σ_r = σ_θ, σ_z) (Pa) on the axis r = 0, Johnson eq. 3.45:
+    σ_z/p0 = −1/(1 + ζ²), σ_r/p0 = −(1 + ν)(1 − ζ arctan(1/ζ)) + 1/(2(1 + ζ²)), ζ = z/a."""
+    zeta = np.asarray(z, float) / contact_radius
+    sig_z = -1.0 / (1.0 + zeta**2)
+    sig_r = -(1 + poisson_ratio) * (1.0 - zeta * np.arctan2(1.0, zeta)) + 0.5 / (1.0 + zeta**2)
+    return peak_pressure * sig_r, peak_pressure * sig_z
+
+
+def huber_surface_stress(r, contact_radius, peak_pressure, poisson_ratio):
+    """(σ_r, σ_θ, σ_z) (Pa) on the surface z = 0, Johnson eq. 3.44 (MODEL.md §5)."""
+    x = np.asarray(r, float) / contact_radius
+    k = (1 - 2 * poisson_ratio) / 3.0
+    inside = x < 1.0
+    root = np.sqrt(np.clip(1.0 - x * x, 0.0, None))
+    # (1 − (1 − x²)^{3/2})/x² written without 0/0 at x = 0, using 1 − root² = x².
+    edge = k * (1.0 + root + root * root) / (1.0 + root)
+    outside = k / np.where(inside, 1.0, x * x)
+    sig_z = -root
+    sig_r = np.where(inside, edge - root, outside)
+    sig_t = np.where(inside, -edge - 2 * poisson_ratio * root, -outside)
+    return peak_pressure * sig_r, peak_pressure * sig_t, peak_pressure * sig_z
+
+
+# --- two cylinders (report §5.2) -----------------------------------------------------------------
+
+def cylinder_contact_half_width(force_per_length, eff_radius, eff_modulus):
+    """Half-width a_c (m) of two parallel cylinders: a_c = (4PR/(πE*))^{1/2} (Johnson 4.43)."""
+    return np.sqrt(4.0 * np.asarray(force_per_length, float) * eff_radius / (np.pi * eff_modulus))
+
+
+def cylinder_peak_pressure(force_per_length, eff_radius, eff_modulus):
+    """p0 = (P E*/(π R))^{1/2} (Pa), P per unit length (N/m) (report §5.2, Johnson 4.45)."""
+    return np.sqrt(np.asarray(force_per_length, float) * eff_modulus / (np.pi * eff_radius))
+
+
+def cylinder_axis_stress(z, half_width, peak_pressure):
+    """σ_z (Pa) below the centre of a line contact: σ_z = −p0 a_c/(a_c² + z²)^{1/2} (5.9)."""
+    z = np.asarray(z, float)
+    return -peak_pressure * half_width / np.sqrt(half_width**2 + z * z)

@@ -1,0 +1,248 @@
+"""Physical parameters as frozen dataclasses in SI units.
+
+Every constructor validates its fields and raises :class:`~powderbreak.errors.ParameterError`
+naming the field, the value and the allowed range. Derived quantities (kinematic viscosity,
+bend length, particle mass) are properties, never stored twice.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from ._validate import check_choice, check_positive, check_real
+from .errors import ParameterError
+
+
+def _check_fields(obj, **checks):
+    for name, check in checks.items():
+        object.__setattr__(obj, name, check(f"{type(obj).__name__}.{name}", getattr(obj, name)))
+
+
+@dataclass(frozen=True)
+class Material:
+    """Elastic and strength properties of the particle material.
+
+    Attributes
+    ----------
+    young_modulus : Young's modulus E (Pa), > 0.
+    poisson_ratio : Poisson's ratio ν (–), in (−1, 0.5).
+    contact_yield_stress : contact yield (failure) stress σ_f (Pa), > 0; the peak Hertz
+        pressure at which the report takes a particle to fracture (5.7).
+    density : particle envelope density ρ_p (kg/m³), > 0.
+    restitution : coefficient of restitution e (–), in [0, 1].
+    """
+
+    young_modulus: float
+    poisson_ratio: float
+    contact_yield_stress: float
+    density: float
+    restitution: float = 0.2
+
+    def __post_init__(self):
+        _check_fields(
+            self,
+            young_modulus=check_positive,
+            poisson_ratio=lambda f, v: check_real(f, v, lower=-1.0, upper=0.5),
+            contact_yield_stress=check_positive,
+            density=check_positive,
+            restitution=lambda f, v: check_real(f, v, lower=0.0, upper=1.0,
+                                                lower_open=False, upper_open=False),
+        )
+
+    @property
+    def plane_strain_modulus(self) -> float:
+        """E/(1 − ν²) (Pa), one body's share of the effective modulus (5.3)."""
+        return self.young_modulus / (1.0 - self.poisson_ratio**2)
+
+
+STRUCTURE_KINDS = ("solid", "hollow")
+
+
+@dataclass(frozen=True)
+class ParticleStructure:
+    """Solid particle, or hollow shell whose wall thickness is a fixed fraction of the radius.
+
+    Attributes
+    ----------
+    kind : "solid" or "hollow".
+    wall_thickness_ratio : t/a (–) for hollow particles, in (0, 1); ``None`` for solid ones.
+        The report's "wall one fifth of the diameter" is t/a = 0.4.
+    """
+
+    kind: str = "solid"
+    wall_thickness_ratio: float | None = None
+
+    def __post_init__(self):
+        check_choice("ParticleStructure.kind", self.kind, STRUCTURE_KINDS)
+        if self.kind == "solid":
+            if self.wall_thickness_ratio is not None:
+                raise ParameterError(
+                    f"ParticleStructure.wall_thickness_ratio = {self.wall_thickness_ratio!r}: "
+                    "allowed only for kind = 'hollow'")
+        else:
+            if self.wall_thickness_ratio is None:
+                raise ParameterError("ParticleStructure.wall_thickness_ratio is required for "
+                                     "kind = 'hollow': allowed range (0, 1)")
+            _check_fields(self, wall_thickness_ratio=lambda f, v: check_real(f, v, lower=0.0,
+                                                                           upper=1.0))
+
+    def wall_thickness(self, radius):
+        """Wall thickness t (m) of a particle of outer radius ``radius`` (m); a for solid."""
+        ratio = 1.0 if self.kind == "solid" else self.wall_thickness_ratio
+        return ratio * np.asarray(radius, dtype=float)
+
+
+@dataclass(frozen=True)
+class Gas:
+    """Conveying gas. viscosity μ (Pa s) > 0, density ρ_g (kg/m³) > 0."""
+
+    viscosity: float
+    density: float
+
+    def __post_init__(self):
+        _check_fields(self, viscosity=check_positive, density=check_positive)
+
+    @property
+    def kinematic_viscosity(self) -> float:
+        """ν_k = μ/ρ_g (m²/s); the report calls it ν, like Poisson's ratio."""
+        return self.viscosity / self.density
+
+
+@dataclass(frozen=True)
+class StraightRun:
+    """A straight piece of pipe of ``length`` (m); no centrifugal drift in it (κ = 0)."""
+
+    length: float
+
+    def __post_init__(self):
+        _check_fields(self, length=check_positive)
+
+    kind = "straight"
+    curvature = 0.0
+
+
+@dataclass(frozen=True)
+class Bend:
+    """A circular bend: centreline radius of curvature L (m) and turning angle (rad)."""
+
+    curvature_radius: float
+    angle: float = math.pi / 2
+
+    def __post_init__(self):
+        _check_fields(self, curvature_radius=check_positive,
+                      angle=lambda f, v: check_real(f, v, lower=0.0, upper=2 * math.pi,
+                                                    upper_open=False))
+
+    kind = "bend"
+
+    @property
+    def length(self) -> float:
+        """Centreline arc length L·angle (m)."""
+        return self.curvature_radius * self.angle
+
+    @property
+    def curvature(self) -> float:
+        """Centreline curvature κ0 = 1/L (1/m)."""
+        return 1.0 / self.curvature_radius
+
+
+Segment = StraightRun | Bend
+
+
+@dataclass(frozen=True)
+class ConveyingLine:
+    """A pipe of radius σ (m) made of straight runs and bends, in flow order."""
+
+    pipe_radius: float
+    segments: tuple[Segment, ...]
+
+    def __post_init__(self):
+        _check_fields(self, pipe_radius=check_positive)
+        object.__setattr__(self, "segments", tuple(self.segments))
+        for i, seg in enumerate(self.segments):
+            if not isinstance(seg, (StraightRun, Bend)):
+                raise ParameterError(f"ConveyingLine.segments[{i}] = {seg!r}: allowed "
+                                     "StraightRun or Bend")
+            if isinstance(seg, Bend) and seg.curvature_radius <= self.pipe_radius:
+                raise ParameterError(
+                    f"ConveyingLine.segments[{i}].curvature_radius = {seg.curvature_radius:.6g}: "
+                    f"must exceed the pipe radius {self.pipe_radius:.6g} m")
+
+    @property
+    def bends(self) -> tuple[Bend, ...]:
+        return tuple(s for s in self.segments if isinstance(s, Bend))
+
+    @property
+    def length(self) -> float:
+        """Total centreline length (m)."""
+        return float(sum(s.length for s in self.segments))
+
+
+@dataclass(frozen=True)
+class ConveyingConditions:
+    """particle_speed v0 (m/s) along the pipe and mean air speed W̄ (m/s), both > 0."""
+
+    particle_speed: float
+    air_speed: float
+
+    def __post_init__(self):
+        _check_fields(self, particle_speed=check_positive, air_speed=check_positive)
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    """A named, sourced collection of every parameter a scene needs.
+
+    ``particle_radius_range`` (m) is the range of radii the set describes (Table 3: a_0);
+    ``sources`` maps a dotted field path to where its value comes from.
+    """
+
+    name: str
+    description: str
+    material: Material
+    structure: ParticleStructure
+    gas: Gas
+    line: ConveyingLine
+    conditions: ConveyingConditions
+    particle_radius_range: tuple[float, float]
+    sources: dict = field(default_factory=dict, hash=False, compare=False)
+
+    def __post_init__(self):
+        lo, hi = (check_positive(f"ParameterSet.particle_radius_range[{i}]", v)
+                  for i, v in enumerate(self.particle_radius_range))
+        if lo > hi:
+            raise ParameterError(f"ParameterSet.particle_radius_range = ({lo:g}, {hi:g}): "
+                                 "the first entry must not exceed the second")
+        object.__setattr__(self, "particle_radius_range", (lo, hi))
+
+
+# Units of every scalar field, for reports and scene messages; one place only.
+UNITS = {
+    "young_modulus": "Pa", "poisson_ratio": "–", "contact_yield_stress": "Pa",
+    "density": "kg/m³", "restitution": "–", "kind": "", "wall_thickness_ratio": "–",
+    "viscosity": "Pa s", "pipe_radius": "m", "length": "m", "curvature_radius": "m",
+    "angle": "rad", "particle_speed": "m/s", "air_speed": "m/s",
+}
+
+
+def flatten(params: ParameterSet) -> list[tuple[str, object, str, str]]:
+    """Rows (path, value, unit, source) describing every scalar input of a parameter set."""
+    rows = []
+    for group in ("material", "structure", "gas", "conditions"):
+        obj = getattr(params, group)
+        for f in fields(obj):
+            path = f"{group}.{f.name}"
+            rows.append((path, getattr(obj, f.name), UNITS.get(f.name, ""),
+                         params.sources.get(path, params.sources.get(group, ""))))
+    rows.append(("line.pipe_radius", params.line.pipe_radius, "m",
+                 params.sources.get("line.pipe_radius", params.sources.get("line", ""))))
+    for i, seg in enumerate(params.line.segments):
+        desc = (f"straight, {seg.length:g} m" if seg.kind == "straight" else
+                f"bend, L = {seg.curvature_radius:g} m, {math.degrees(seg.angle):g}°")
+        rows.append((f"line.segments[{i}]", desc, "", params.sources.get("line", "")))
+    rows.append(("particle_radius_range", params.particle_radius_range, "m",
+                 params.sources.get("particle_radius_range", "")))
+    return rows

@@ -1,0 +1,394 @@
+r"""Particle transport in the pipe: drag, drift in a bend, and the wall-impact toy problem.
+
+Stokes drag (3.1)/(4.1): m ẍ = 6πμa f(Re_p)(v − ẋ), with τ_p = m/(6πμa) = 2ρ_p a²/(9μ) and
+f = 1 (Stokes, as in the report) or f = 1 + 0.15 Re_p^0.687 (Schiller & Naumann 1933,
+Re_p < 800), Re_p = 2aρ_g|v − ẋ|/μ.
+
+Drift in a bend (report §4). In the Frenet frame x = q(s) + ξn + ηb of a planar centreline
+(n towards the inside of the bend), nondimensional with (4.4) and Γ = γ/ε (4.7), the full
+equations are (4.10–4.11, typo in (4.11) corrected: γ/a², not γ/σ²)
+
+    s̈(1 − εξκ) − εṡ(2ξ̇κ + ξκ'ṡ) = (γ/(εa²)) [g(r) − ṡ(1 − εξκ)]
+    κ(1 − εξκ)ṡ² + εξ̈ = −(γ/a²) ξ̇
+
+whose leading order (4.12) is ṡ = g(r), ξ̇ = −(a²κ/γ)ṡ²; dimensionally (4.14)
+
+    ξ̇(a, r) = −τ_p(a) κ v0² g(r)²      (negative: towards the outer wall).
+
+Wall impacts (report §3). The boundary-layer toy problem (3.3–3.5) with R = 1 − εz,
+ε = X_bl/R0, t = εΓ̃τ, Γ̃ = 6πμaR0/(mV0), Υ = ε⁻¹Γ̃⁻² = (τ_p V0)²/(R0 X_bl):
+
+    dz/dτ = −(1 − εz)Ω² − Υ d²z/dτ²
+    Υ((1 − εz) dΩ/dτ − 2εΩ dz/dτ) = ĝ(z) − (1 − εz)Ω
+    dθ/dτ = ε^{1/2} Υ^{-1/2} Ω
+
+Υ ≪ 1 makes it singularly perturbed (stiff); the impact speed is then at most
+O(V0 ε^{1/2} Υ^{5/2}), and O(V0 ε^{1/2}) when Υ = O(1). Cases (i) axial flow round a bend
+(3.6) and (ii) secondary flow (3.7) fix R0, V0 and X_bl from the Dean number.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ._validate import check_choice, check_positive, check_real, positive_array
+from .errors import StokesRangeWarning
+from .flow import VELOCITY_PROFILES
+from .registry import Registry
+
+# --- drag ----------------------------------------------------------------------------------
+
+DRAG_LAWS: Registry = Registry("drag law")
+
+
+@DRAG_LAWS.register("stokes")
+def stokes_drag_factor(reynolds):
+    """f = 1: linear Stokes drag (3.1), valid for Re_p ≲ 1."""
+    return np.ones_like(np.asarray(reynolds, float))
+
+
+@DRAG_LAWS.register("schiller_naumann")
+def schiller_naumann_drag_factor(reynolds):
+    """f = 1 + 0.15 Re_p^0.687 (Schiller & Naumann 1933), valid for Re_p < 800."""
+    return 1.0 + 0.15 * np.asarray(reynolds, float) ** 0.687
+
+
+#: Particle Reynolds number above which Stokes drag is out of range (warned).
+STOKES_REYNOLDS_LIMIT = 1.0
+
+
+def relaxation_time(radius, density, viscosity):
+    """Stokes relaxation time τ_p = m/(6πμa) = 2ρ_p a²/(9μ) (s)."""
+    a = positive_array("radius", radius)
+    return 2.0 * density * a**2 / (9.0 * viscosity)
+
+
+def particle_reynolds(radius, slip_speed, gas_density, gas_viscosity):
+    """Re_p = 2aρ_g|v − ẋ|/μ (–) of a particle of radius a (m) at slip speed (m/s)."""
+    return 2.0 * np.asarray(radius, float) * gas_density * np.abs(slip_speed) / gas_viscosity
+
+
+def _warn_if_stokes_out_of_range(drag, reynolds, where):
+    re_max = float(np.max(reynolds, initial=0.0))
+    if drag == "stokes" and re_max > STOKES_REYNOLDS_LIMIT:
+        warnings.warn(
+            f"Stokes drag used at particle Reynolds number {re_max:.3g} > "
+            f"{STOKES_REYNOLDS_LIMIT:g} ({where}); choose drag = 'schiller_naumann' for a "
+            "finite-Reynolds correction", StokesRangeWarning, stacklevel=3)
+
+
+def _profile(profile, exponent):
+    func = VELOCITY_PROFILES[profile]
+    return (lambda r: func(r, exponent)) if profile == "turbulent" else func
+
+
+# --- drift velocity (4.14) -----------------------------------------------------------------------
+
+def drift_velocity(radius, density, gas_viscosity, curvature, particle_speed,
+                   radial_position=0.0, profile="turbulent", exponent=7.0,
+                   drag="stokes", gas_density=1.2):
+    """Leading-order drift velocity ξ̇ (m/s) towards the outer wall of a bend, (4.12)/(4.14).
+
+    ξ̇(a, r) = −τ_p(a) κ v0² g(r)² / f(Re_p), where f is the drag correction evaluated at the
+    radial slip |ξ̇| itself (f = 1 for Stokes drag, which gives (4.14) exactly).
+
+    Parameters
+    ----------
+    radius : particle radii a (m), any shape.   density : particle density ρ_p (kg/m³).
+    gas_viscosity : μ (Pa s).   curvature : centreline curvature κ (1/m), 0 in a straight run.
+    particle_speed : axial speed scale v0 (m/s).   radial_position : r/σ where g is evaluated.
+    profile, exponent : velocity profile name ('laminar', 'turbulent') and power-law n.
+    drag : 'stokes' or 'schiller_naumann'.   gas_density : ρ_g (kg/m³), for Re_p.
+
+    Returns
+    -------
+    ξ̇ (m/s), same shape as ``radius``; negative means outward. Warns
+    :class:`~powderbreak.errors.StokesRangeWarning` where Stokes drag is used at Re_p > 1.
+    """
+    check_choice("drag", drag, DRAG_LAWS.names())
+    check_real("curvature", curvature, lower=0.0, lower_open=False)
+    check_positive("particle_speed", particle_speed)
+    g = _profile(profile, exponent)(radial_position)
+    stokes = relaxation_time(radius, density, gas_viscosity) * curvature * particle_speed**2 * g**2
+    if drag == "stokes":
+        speed = stokes
+    else:
+        # |ξ̇| f(Re_p(|ξ̇|)) = stokes is increasing in |ξ̇|: vectorised bisection on [0, stokes].
+        a = np.asarray(radius, float)
+        lo, hi = np.zeros_like(stokes), stokes.copy()
+        factor = DRAG_LAWS[drag]
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            too_fast = mid * factor(particle_reynolds(a, mid, gas_density, gas_viscosity)) > stokes
+            hi, lo = np.where(too_fast, mid, hi), np.where(too_fast, lo, mid)
+        speed = 0.5 * (lo + hi)
+    _warn_if_stokes_out_of_range(drag, particle_reynolds(radius, speed, gas_density, gas_viscosity),
+                                 "radial drift in a bend")
+    return -speed
+
+
+def stokes_number(radius, density, gas_viscosity, curvature, particle_speed):
+    """St = τ_p κ v0 (–): relaxation time over the bend time; (4.12) needs St ≪ 1."""
+    return relaxation_time(radius, density, gas_viscosity) * curvature * particle_speed
+
+
+# --- the full Frenet equations (4.10–4.11) ------------------------------------------------------
+
+@dataclass(frozen=True)
+class BendTrajectory:
+    """Result of :func:`solve_bend_transport` (SI units).
+
+    t (s), s (m, arclength of the centreline point), xi (m, towards the inside of the bend),
+    s_dot, xi_dot (m/s); xi_leading (m): the leading-order (4.12) trajectory at the same
+    times; hit_wall: the particle touched the outer wall before leaving the bend; method, nfev,
+    njev: solver used and its work; stokes_number: τ_p κ v0.
+    """
+
+    t: np.ndarray
+    s: np.ndarray
+    xi: np.ndarray
+    s_dot: np.ndarray
+    xi_dot: np.ndarray
+    xi_leading: np.ndarray
+    hit_wall: bool
+    method: str
+    nfev: int
+    njev: int
+    stokes_number: float
+
+    @property
+    def mean_drift_velocity(self) -> float:
+        """(ξ(t_end) − ξ(0))/t_end (m/s)."""
+        return float((self.xi[-1] - self.xi[0]) / (self.t[-1] - self.t[0]))
+
+    @property
+    def leading_order_error(self) -> float:
+        """|ξ − ξ_lead| at the end over the leading-order displacement (–)."""
+        disp = self.xi_leading[-1] - self.xi_leading[0]
+        return float(abs(self.xi[-1] - self.xi_leading[-1]) / abs(disp))
+
+
+#: Stiffness (drag rate × bend time) above which "auto" takes an implicit method.
+STIFF_RATIO = 50.0
+ODE_METHODS = ("auto", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+
+
+def auto_method(stiffness_ratio: float) -> str:
+    """Radau (implicit) when the problem is stiff, DOP853 (explicit) otherwise."""
+    return "Radau" if stiffness_ratio > STIFF_RATIO else "DOP853"
+
+
+def solve_bend_transport(radius, density, gas_viscosity, pipe_radius, curvature_radius,
+                         angle, particle_speed, *, start_position=0.0, binormal_position=0.0,
+                         profile="turbulent", exponent=7.0, drag="stokes", gas_density=1.2,
+                         method="auto", rtol=1e-8, atol=1e-11, n_output=200) -> BendTrajectory:
+    """Integrate (4.10–4.11) for one particle through one bend, from the bend entry.
+
+    The particle enters moving with the gas along the pipe and with no radial velocity.
+    Nondimensional inside (lengths 1/κ0 along, σ across, time 1/(κ0 v0)); SI outside.
+
+    Parameters
+    ----------
+    radius (m), density (kg/m³), gas_viscosity (Pa s): the particle and gas.
+    pipe_radius σ (m), curvature_radius L (m), angle (rad): the bend.
+    particle_speed v0 (m/s): centreline gas speed scale.
+    start_position, binormal_position: ξ0/σ and η/σ at entry (–).
+    method : a ``solve_ivp`` method or "auto" (Radau when τ_p κ v0 is small, i.e. stiff).
+    rtol, atol : tolerances of the nondimensional solve.
+    """
+    a = float(positive_array("radius", radius))
+    check_choice("method", method, ODE_METHODS)
+    check_choice("drag", drag, DRAG_LAWS.names())
+    tau = float(relaxation_time(a, density, gas_viscosity))
+    kappa0 = 1.0 / check_positive("curvature_radius", curvature_radius)
+    v0 = check_positive("particle_speed", particle_speed)
+    eps = check_positive("pipe_radius", pipe_radius) * kappa0
+    eta = check_real("binormal_position", binormal_position, lower=-1.0, upper=1.0)
+    xi0 = check_real("start_position", start_position, lower=-1.0, upper=1.0)
+    s_end = check_positive("angle", angle)          # nondimensional arclength = angle
+    k_stokes = 1.0 / (tau * kappa0 * v0)            # Γ/a² of (4.5)
+    wall = 1.0 - a / pipe_radius
+    g = _profile(profile, exponent)
+    drag_factor = DRAG_LAWS[drag]
+    re_seen = [0.0]
+
+    def rhs(t, y):
+        s, sd, xi, xid = y
+        r = min(np.hypot(xi, eta), 1.0)
+        metric = 1.0 - eps * xi                      # 1 − εξκ, κ = 1 in the bend
+        slip = v0 * np.hypot(g(r) - sd * metric, eps * xid)
+        re = float(particle_reynolds(a, slip, gas_density, gas_viscosity))
+        re_seen[0] = max(re_seen[0], re)
+        k = k_stokes * float(drag_factor(re))
+        sdd = (k * (g(r) - sd * metric) + 2.0 * eps * sd * xid) / metric
+        xidd = -k * xid - metric * sd * sd / eps
+        return [sd, sdd, xid, xidd]
+
+    def leave_bend(t, y):
+        return y[0] - s_end
+    leave_bend.terminal = True
+
+    def touch_wall(t, y):
+        return wall**2 - (y[2] ** 2 + eta**2)
+    touch_wall.terminal = True
+
+    chosen = auto_method(k_stokes * s_end) if method == "auto" else method
+    sd0 = float(g(min(np.hypot(xi0, eta), 1.0))) / (1.0 - eps * xi0)
+    t_max = 50.0 * s_end / max(sd0, 1e-3)
+    sol = solve_ivp(rhs, (0.0, t_max), [0.0, sd0, xi0, 0.0], method=chosen, rtol=rtol,
+                    atol=atol, events=(leave_bend, touch_wall), dense_output=True)
+    if sol.status < 0:
+        raise RuntimeError(f"bend transport solve failed ({chosen}): {sol.message}")
+    t_end = sol.t[-1]
+    t_out = np.linspace(0.0, t_end, n_output)
+    y = sol.sol(t_out)
+    xi_lead = _leading_order_xi(t_out, xi0, eta, k_stokes, eps, g)
+    _warn_if_stokes_out_of_range(drag, re_seen[0], "full bend transport")
+    T = 1.0 / (kappa0 * v0)
+    return BendTrajectory(
+        t=t_out * T, s=y[0] / kappa0, xi=y[2] * pipe_radius, s_dot=y[1] * v0,
+        xi_dot=y[3] * pipe_radius / T, xi_leading=xi_lead * pipe_radius,
+        hit_wall=bool(len(sol.t_events[1])), method=chosen, nfev=int(sol.nfev),
+        njev=int(sol.njev), stokes_number=1.0 / k_stokes)
+
+
+def _leading_order_xi(t, xi0, eta, k, eps, g):
+    """ξ(t)/σ of the leading-order model (4.12), nondimensional: dξ/dt = −g(r)²/(kε)."""
+    def rhs(_, y):
+        return [-g(min(np.hypot(y[0], eta), 1.0)) ** 2 / (k * eps)]
+    sol = solve_ivp(rhs, (t[0], t[-1]), [xi0], t_eval=t, rtol=1e-10, atol=1e-13)
+    return sol.y[0]
+
+
+# --- the wall-impact toy problem (3.3–3.7) ------------------------------------------------------
+
+def upsilon(relaxation_time_, speed_scale, curvature_scale, boundary_layer):
+    """Υ = (τ_p V0)²/(R0 X_bl) (–), report §3: inertia against the boundary-layer crossing."""
+    return (np.asarray(relaxation_time_, float) * speed_scale) ** 2 / (curvature_scale * boundary_layer)
+
+
+IMPACT_CASES = ("axial", "secondary")
+
+
+@dataclass(frozen=True)
+class ImpactScales:
+    """R0 (m), V0 (m/s), X_bl (m) of case (i) 'axial' or (ii) 'secondary' (report §3)."""
+
+    curvature_scale: float
+    speed_scale: float
+    boundary_layer: float
+
+    @property
+    def epsilon(self) -> float:
+        """ε = X_bl/R0 (–)."""
+        return self.boundary_layer / self.curvature_scale
+
+
+def impact_scales(case, dean, pipe_radius, curvature_radius, kinematic_viscosity) -> ImpactScales:
+    """Scales of case (i) R0 = L, V0 = De^{2/3}(ν_k/σ)(L/2σ)^{1/2}, or case (ii) R0 = σ,
+    V0 = De^{2/3}ν_k/σ; both with X_bl = σ De^{-1/3} (report §3)."""
+    check_choice("case", case, IMPACT_CASES)
+    v_sec = dean ** (2 / 3) * kinematic_viscosity / pipe_radius
+    x_bl = pipe_radius * dean ** (-1 / 3)
+    if case == "axial":
+        return ImpactScales(curvature_radius, v_sec * np.sqrt(curvature_radius / (2 * pipe_radius)),
+                            x_bl)
+    return ImpactScales(pipe_radius, v_sec, x_bl)
+
+
+def upsilon_from_dean(radius, density, gas_viscosity, kinematic_viscosity, dean, pipe_radius,
+                      curvature_radius, case="axial"):
+    """Υ (–) per particle radius (m) for case (i) (3.6) or (ii) (3.7)."""
+    sc = impact_scales(case, dean, pipe_radius, curvature_radius, kinematic_viscosity)
+    return upsilon(relaxation_time(radius, density, gas_viscosity), sc.speed_scale,
+                   sc.curvature_scale, sc.boundary_layer)
+
+
+BOUNDARY_LAYER_PROFILES: Registry = Registry("boundary-layer profile")
+BOUNDARY_LAYER_PROFILES.register("tanh", lambda z: np.tanh(z))
+BOUNDARY_LAYER_PROFILES.register("exponential", lambda z: -np.expm1(-z))
+BOUNDARY_LAYER_PROFILES.register("linear", lambda z: np.minimum(z, 1.0))
+
+
+@dataclass(frozen=True)
+class WallImpact:
+    """Result of :func:`solve_wall_impact`.
+
+    hit: the particle reached the wall within the horizon; normal_speed: its normal speed
+    there in units of V0 (zero without a hit); tau, theta: time and angle at the end; method,
+    nfev: the solver and its work.
+    """
+
+    hit: bool
+    normal_speed: float
+    tau: float
+    theta: float
+    method: str
+    nfev: int
+
+
+def impact_speed_bound(upsilon_, epsilon):
+    """Asymptotic normal impact speed over V0 (report §3, prefactor 1).
+
+    ε^{1/2} Υ^{5/2} for Υ < 1 (the report's bound). For Υ ≥ 1 the particle crosses the layer
+    inertially (the report's footnote 10) and arrives with its core drift speed
+    τ_p V0²/R0 = ε^{1/2} Υ^{1/2} V0; at Υ = 1 both give the report's O(ε^{1/2}).
+    """
+    ups = np.asarray(upsilon_, float)
+    return np.sqrt(epsilon) * np.where(ups < 1.0, ups**2.5, np.sqrt(ups))
+
+
+def solve_wall_impact(upsilon_, epsilon, theta_max=np.inf, *, profile="tanh", start_depth=3.0,
+                      contact_depth=0.0, method="auto", rtol=1e-8, atol=1e-12,
+                      tau_max=None) -> WallImpact:
+    """Integrate the boundary-layer problem (3.3–3.5) from depth z0 until the wall is hit.
+
+    The particle starts at z0 = ``start_depth`` (wall distance over X_bl) moving with the flow,
+    Ω0 = ĝ(z0)/(1 − εz0), on the slow manifold dz/dτ = −(1 − εz0)Ω0². It stops at the wall
+    (z = ``contact_depth``, the particle radius over X_bl), at θ = ``theta_max`` (the end of the
+    bend) or at τ = ``tau_max``. ``method="auto"`` takes Radau for Υ < 1 (stiff, slow approach to the wall).
+
+    Returns the normal impact speed in units of V0: |dR/dt| = ε^{1/2} Υ^{1/2} |dz/dτ|.
+    """
+    ups = check_positive("upsilon", upsilon_)
+    eps = check_real("epsilon", epsilon, lower=0.0, upper=1.0)
+    check_choice("method", method, ODE_METHODS)
+    ghat = BOUNDARY_LAYER_PROFILES[profile]
+    z0 = check_positive("start_depth", start_depth)
+    if not 0 <= contact_depth < z0:
+        raise ValueError(f"contact_depth = {contact_depth!r}: allowed range [0, start_depth)")
+    omega0 = float(ghat(z0)) / (1 - eps * z0)
+    theta_rate = np.sqrt(eps / ups)
+
+    def rhs(tau, y):
+        z, zd, om, th = y
+        metric = 1.0 - eps * z
+        zdd = (-zd - metric * om * om) / ups
+        omd = ((float(ghat(max(z, 0.0))) - metric * om) / ups + 2 * eps * om * zd) / metric
+        return [zd, zdd, omd, theta_rate * om]
+
+    def wall(tau, y):
+        return y[0] - contact_depth
+    wall.terminal, wall.direction = True, -1
+
+    def bend_end(tau, y):
+        return y[3] - theta_max
+    bend_end.terminal = True
+
+    if tau_max is None:
+        tau_max = 1e4 * (1 + ups)
+    chosen = ("Radau" if ups < 1.0 else "DOP853") if method == "auto" else method
+    events = [wall] + ([bend_end] if np.isfinite(theta_max) else [])
+    sol = solve_ivp(rhs, (0.0, tau_max), [z0, -(1 - eps * z0) * omega0**2, omega0, 0.0],
+                    method=chosen, rtol=rtol, atol=atol, events=events)
+    if sol.status < 0:
+        raise RuntimeError(f"wall-impact solve failed ({chosen}): {sol.message}")
+    hit = bool(len(sol.t_events[0]))
+    zd_hit = sol.y_events[0][0][1] if hit else 0.0
+    return WallImpact(hit=hit, normal_speed=float(np.sqrt(eps * ups) * abs(zd_hit)),
+                      tau=float(sol.t[-1]), theta=float(sol.y[3, -1]), method=chosen,
+                      nfev=int(sol.nfev))
