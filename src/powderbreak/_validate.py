@@ -62,12 +62,14 @@ def check_choice(field: str, value, allowed: Iterable, error=ParameterError):
     return value
 
 
-def positive_array(field: str, value) -> np.ndarray:
-    """A float array with every entry finite and > 0 (radii, speeds)."""
+def positive_array(field: str, value, allow_inf: bool = False) -> np.ndarray:
+    """A float array with every entry > 0 and finite (``allow_inf``: +inf allowed too)."""
     arr = np.asarray(value, dtype=float)
     if arr.size == 0:
         return arr
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        bad = arr[~(np.isfinite(arr) & (arr > 0))].ravel()[0]
-        raise ParameterError(f"{field} = {_fmt(float(bad))}: every entry must be finite and > 0")
+    ok = (arr > 0) & (np.isfinite(arr) | (allow_inf & (arr == np.inf)))
+    if not np.all(ok):
+        bad = arr[~ok].ravel()[0]
+        allowed = "> 0 (inf for a flat wall)" if allow_inf else "finite and > 0"
+        raise ParameterError(f"{field} = {_fmt(float(bad))}: every entry must be {allowed}")
     return arr

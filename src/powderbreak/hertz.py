@@ -47,7 +47,7 @@ def effective_modulus_from_pair(material_1: Material, material_2: Material | Non
 def effective_radius(radius_1, radius_2=np.inf):
     """a* (m) from 1/a* = 1/a1 + 1/a2; ``radius_2 = inf`` is a sphere on a plane."""
     r1 = positive_array("radius_1", radius_1)
-    r2 = positive_array("radius_2", radius_2)
+    r2 = positive_array("radius_2", radius_2, allow_inf=True)
     return 1.0 / (1.0 / r1 + 1.0 / r2)
 
 

@@ -256,6 +256,19 @@ def solve_bend_transport(radius, density, gas_viscosity, pipe_radius, curvature_
         njev=int(sol.njev), stokes_number=1.0 / k_stokes)
 
 
+def leading_order_departure(stokes_number, angle):
+    """Predicted relative departure of the full model (4.10–4.11) from the leading order (4.12)
+    at the exit of a bend of ``angle`` (rad), to first order in St = τ_p κ v0:
+
+        |ξ − ξ_lead| / |ξ_lead − ξ0| = St (1/θ + θ/2) + O(St²).
+
+    The 1/θ part is the entry lag (the particle enters with no radial velocity and needs a
+    time τ_p to reach its drift speed); the θ/2 part is the metric factor 1/(1 − εξκ) of the
+    centrifugal term as the particle moves outward, which (4.12) drops.
+    """
+    return np.asarray(stokes_number, float) * (1.0 / angle + 0.5 * angle)
+
+
 def _leading_order_xi(t, xi0, eta, k, eps, g):
     """ξ(t)/σ of the leading-order model (4.12), nondimensional: dξ/dt = −g(r)²/(kε)."""
     def rhs(_, y):
@@ -331,15 +344,31 @@ class WallImpact:
     nfev: int
 
 
-def impact_speed_bound(upsilon_, epsilon):
-    """Asymptotic normal impact speed over V0 (report §3, prefactor 1).
+def quasi_steady_impact_speed(upsilon_, epsilon, contact_depth, profile="tanh"):
+    """Normal speed over V0 of a particle that follows the slow manifold of (3.3–3.4) and
+    touches the wall at depth z_c (its radius over X_bl): ε^{1/2}Υ^{1/2} ĝ(z_c)²/(1 − εz_c).
 
-    ε^{1/2} Υ^{5/2} for Υ < 1 (the report's bound). For Υ ≥ 1 the particle crosses the layer
-    inertially (the report's footnote 10) and arrives with its core drift speed
-    τ_p V0²/R0 = ε^{1/2} Υ^{1/2} V0; at Υ = 1 both give the report's O(ε^{1/2}).
+    This is the local centrifugal drift where the particle's surface meets the wall; it is the
+    Υ → 0 limit of the computed impact speed of a particle of finite size (error O(Υ)).
+    """
+    g = BOUNDARY_LAYER_PROFILES[profile](np.asarray(contact_depth, float))
+    return np.sqrt(epsilon * np.asarray(upsilon_, float)) * g**2 / (1 - epsilon * contact_depth)
+
+
+def impact_speed_estimate(upsilon_, epsilon, contact_depth=0.0, profile="tanh"):
+    """Asymptotic estimate of the normal wall-impact speed over V0 (report §3, prefactor 1).
+
+    Υ < 1: ε^{1/2} Υ^{5/2} for a point particle (the report's bound), plus the quasi-steady
+    drift at the contact depth (:func:`quasi_steady_impact_speed`) for a particle of finite
+    size, which touches the wall before the gas speed there has fallen to zero.
+    Υ ≥ 1: the particle crosses the layer inertially (the report's footnote 10) and arrives
+    with its core drift speed τ_p V0²/R0 = ε^{1/2} Υ^{1/2} V0; at Υ = 1 this is the report's
+    O(V0 ε^{1/2}).
     """
     ups = np.asarray(upsilon_, float)
-    return np.sqrt(epsilon) * np.where(ups < 1.0, ups**2.5, np.sqrt(ups))
+    small = np.sqrt(epsilon) * ups**2.5 + quasi_steady_impact_speed(ups, epsilon, contact_depth,
+                                                                    profile)
+    return np.where(ups < 1.0, small, np.sqrt(epsilon * ups))
 
 
 def solve_wall_impact(upsilon_, epsilon, theta_max=np.inf, *, profile="tanh", start_depth=3.0,

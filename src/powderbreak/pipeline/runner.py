@@ -1,0 +1,104 @@
+"""Run a scene: plan, then run (or load from the cache) each planned stage, then report."""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .cache import ResultCache, cache_key
+from .plan import Plan, plan_scene
+from .stage import StageContext, StageResult
+
+
+@dataclass
+class RunResult:
+    """What a run produced: the plan, each stage's result, seconds and cache hits, the folder
+    the report went to (``None`` when nothing was written) and the figure files."""
+
+    scene: object
+    plan: Plan
+    results: dict[str, StageResult] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+    cached: dict[str, bool] = field(default_factory=dict)
+    figure_seconds: float = 0.0
+    out_dir: Path | None = None
+
+
+def _progress_factory(enabled: bool):
+    if not enabled:
+        return lambda it, **kw: it
+    from tqdm.auto import tqdm
+
+    def bar(it, **kw):
+        kw.setdefault("leave", False)
+        kw.setdefault("dynamic_ncols", True)
+        return tqdm(it, **kw)
+    return bar
+
+
+def _run_stage(stage, ctx: StageContext) -> StageResult:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = stage.run(ctx)
+    for w in caught:
+        msg = f"{w.category.__name__}: {w.message}"
+        if msg not in result.warnings:
+            result.warnings.append(msg)
+    missing = set(stage.provides) - set(result.outputs)
+    if missing:
+        raise RuntimeError(f"stage {stage.name!r} did not provide {sorted(missing)}")
+    return result
+
+
+def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = True,
+              cache_dir: str | Path | None = None, progress: bool = True,
+              write: bool = True) -> RunResult:
+    """Run ``scene`` and, when ``write``, write its report to ``out_dir``
+    (default ``reports/<scene name>``) atomically.
+
+    Stage results are cached under ``cache_dir`` (see
+    :func:`~powderbreak.pipeline.cache.default_cache_dir`) unless ``use_cache`` is false.
+    """
+    from ..stages import STAGES
+    plan = plan_scene(scene)
+    cache = ResultCache(cache_dir, enabled=use_cache)
+    bar = _progress_factory(progress)
+    run = RunResult(scene=scene, plan=plan)
+    available, keys, contexts = {}, {}, {}
+    radii = scene.sizes.radii()
+    for name in bar(plan.order, desc=f"{scene.name}", unit="stage", leave=True):
+        stage = STAGES[name]
+        upstream = sorted({keys[p] for p in _providers(stage, STAGES)})
+        ctx = StageContext(params=scene.parameters, options=scene.options[name], radii=radii,
+                           inputs={r: available[r] for r in stage.requires}, progress=bar)
+        key = cache_key(stage, scene.parameters, ctx.options, radii, upstream)
+        t0 = time.perf_counter()
+        result = cache.load(name, key)
+        run.cached[name] = result is not None
+        if result is None:
+            result = _run_stage(stage, ctx)
+            cache.store(name, key, result)
+        run.seconds[name] = time.perf_counter() - t0
+        run.results[name], keys[name], contexts[name] = result, key, ctx
+        available.update(result.outputs)
+    if write:
+        from ..report import write_report
+        target = Path(out_dir) if out_dir is not None else Path("reports") / scene.name
+        figures = []
+        if scene.figures:
+            t0 = time.perf_counter()
+            for name in plan.order:
+                stage = STAGES[name]
+                if stage.figures is not None:
+                    figures += [(name, spec) for spec in stage.figures(run.results[name],
+                                                                         contexts[name])]
+            run.figure_seconds = time.perf_counter() - t0
+        run.out_dir = write_report(run, target, figures)
+    return run
+
+
+def _providers(stage, stages):
+    return {other.name for other in stages.values()
+            for out in other.provides if out in stage.requires}

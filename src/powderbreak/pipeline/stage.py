@@ -1,0 +1,121 @@
+"""What a stage is, what it receives and what it returns.
+
+A stage is a plain record: its name, the outputs it requires and provides, a ``run``
+function ``StageContext -> StageResult`` holding no state, an optional ``figures`` function,
+and a frozen dataclass of options that scenes may set under ``[<stage name>]``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+def option(default, *, choices: Sequence | None = None, lower: float | None = None,
+           upper: float | None = None, lower_open: bool = False, upper_open: bool = False,
+           unit: str = "", doc: str = ""):
+    """A stage option: a dataclass field whose metadata the scene parser checks against."""
+    meta = dict(choices=tuple(choices) if choices is not None else None, lower=lower,
+                upper=upper, lower_open=lower_open, upper_open=upper_open, unit=unit, doc=doc)
+    if isinstance(default, (list, tuple)):
+        return field(default=tuple(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class NoOptions:
+    """Options of a stage that has none."""
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A scalar result with its unit and a short description."""
+
+    value: float | str | bool
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class Table:
+    """Columns of equal length; ``units`` maps a column name to its unit ('' for none)."""
+
+    columns: Mapping[str, Sequence]
+    units: Mapping[str, str]
+    description: str = ""
+
+    def __post_init__(self):
+        lengths = {len(v) for v in self.columns.values()}
+        if len(lengths) > 1:
+            raise ValueError(f"table columns have different lengths: {sorted(lengths)}")
+
+
+@dataclass(frozen=True)
+class Check:
+    """One oracle comparison made by a stage: measured error against its tolerance."""
+
+    oracle: str
+    error: float
+    tolerance: float
+    rate: float | None = None          # observed convergence rate, where one was fitted
+
+    @property
+    def passed(self) -> bool:
+        return bool(np.isfinite(self.error) and self.error <= self.tolerance)
+
+
+@dataclass
+class StageResult:
+    """Everything a stage returns. ``outputs`` (keyed by the names in ``Stage.provides``) feed
+    downstream stages; quantities, tables, notes and checks feed the report."""
+
+    outputs: dict[str, Any] = field(default_factory=dict)
+    quantities: dict[str, Quantity] = field(default_factory=dict)
+    tables: dict[str, Table] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    checks: list[Check] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    extras: dict[str, Any] = field(default_factory=dict)   # stage-internal data for figures
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """A matplotlib figure with the file stem it is saved under and its caption."""
+
+    name: str
+    caption: str
+    figure: Any
+
+
+@dataclass(frozen=True)
+class StageContext:
+    """What a stage's ``run`` sees: the scene's parameters, its own options, the particle
+    radii of the scene (m), upstream outputs by name, and a progress-bar factory."""
+
+    params: Any
+    options: Any
+    radii: np.ndarray
+    inputs: Mapping[str, Any]
+    progress: Callable = field(default=lambda it, **kw: it)
+
+
+@dataclass(frozen=True)
+class Stage:
+    """A pipeline stage (see the module docstring)."""
+
+    name: str
+    description: str
+    run: Callable[[StageContext], StageResult]
+    provides: tuple[str, ...]
+    requires: tuple[str, ...] = ()
+    figures: Callable[[StageResult, StageContext], list[FigureSpec]] | None = None
+    options: type = NoOptions
+    references: tuple[str, ...] = ()
+    version: str = "1"          # bump when the stage's results change, to invalidate caches
+
+    def option_fields(self):
+        return dataclasses.fields(self.options)

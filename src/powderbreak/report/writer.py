@@ -1,0 +1,205 @@
+"""Write a run's report into a folder, atomically.
+
+Everything goes into a temporary sibling folder first; only when every file is written is
+the old folder replaced, so a failed run leaves the previous report intact and no
+half-written files.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import datetime as _dt
+import json
+import math
+import os
+import platform
+import shutil
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+from .. import __version__
+from ..parameters import flatten
+from .document import (Bullets, FigureBlock, Heading, Paragraph, TableBlock, to_html,
+                       to_markdown)
+
+DEPENDENCIES = ("numpy", "scipy", "matplotlib", "scikit-fem", "meshio", "tqdm")
+
+
+def fmt(value) -> str:
+    """A number with 4 significant digits; other values as text."""
+    if isinstance(value, bool) or value is None:
+        return str(value)
+    if isinstance(value, (int,)) and not isinstance(value, bool):
+        return str(value)
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    if not math.isfinite(x):
+        return str(x)
+    return f"{x:.4g}"
+
+
+def versions() -> dict:
+    out = {"python": platform.python_version(), "powderbreak": __version__}
+    for dist in DEPENDENCIES:
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = None
+    return out
+
+
+@contextlib.contextmanager
+def atomic_directory(target: Path):
+    """Yield a temporary folder that replaces ``target`` only if the block succeeds."""
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    old = None
+    if target.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
+        os.replace(target, old / "previous")
+    os.replace(tmp, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _jsonable(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if hasattr(value, "item"):
+        return _jsonable(value.item())
+    return value
+
+
+def summary(run, figure_files, table_files) -> dict:
+    scene = run.scene
+    return {
+        "scene": scene.name,
+        "description": scene.description,
+        "source": scene.source,
+        "parameter_set": scene.parameters.name,
+        "outputs": list(scene.outputs),
+        "stages_run": [{"name": n, "reason": run.plan.reasons[n], "seconds": run.seconds[n],
+                        "cached": run.cached[n]} for n in run.plan.order],
+        "stages_skipped": [{"name": n, "reason": why} for n, why in run.plan.skipped.items()],
+        "figure_seconds": run.figure_seconds,
+        "results": {n: {q: {"value": _jsonable(v.value), "unit": v.unit,
+                            "description": v.description}
+                        for q, v in run.results[n].quantities.items()}
+                    for n in run.plan.order},
+        "checks": [{"stage": n, "oracle": c.oracle, "error": _jsonable(c.error),
+                    "tolerance": c.tolerance, "rate": c.rate, "passed": c.passed}
+                   for n in run.plan.order for c in run.results[n].checks],
+        "notes": {n: run.results[n].notes for n in run.plan.order},
+        "warnings": {n: run.results[n].warnings for n in run.plan.order},
+        "figures": figure_files,
+        "tables": table_files,
+        "versions": versions(),
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+def _document(run, figures_by_stage, table_files) -> list:
+    from ..stages import STAGES
+    scene = run.scene
+    params = scene.parameters
+    blocks = [Heading(1, f"powderbreak report: {scene.name}")]
+    if scene.description:
+        blocks.append(Paragraph(scene.description))
+    blocks.append(Paragraph(f"Scene {scene.source}; parameter set '{params.name}': "
+                            f"{params.description}"))
+    blocks += [Heading(2, "Inputs"),
+               TableBlock(("quantity", "value", "unit", "source"),
+                          tuple((p, fmt(v) if not isinstance(v, tuple) else
+                                 ", ".join(fmt(x) for x in v), u, s)
+                                for p, v, u, s in flatten(params))),
+               Paragraph(f"Particle radii: {scene.sizes.count} values from "
+                         f"{fmt(scene.sizes.minimum)} m to {fmt(scene.sizes.maximum)} m "
+                         "(geometric grid).")]
+    for name in run.plan.order:
+        result, stage = run.results[name], STAGES[name]
+        blocks.append(Heading(2, f"Stage {name}: {stage.description}"))
+        if result.quantities:
+            blocks.append(TableBlock(("result", "value", "unit", "meaning"),
+                                     tuple((q, fmt(v.value), v.unit, v.description)
+                                           for q, v in result.quantities.items())))
+        if result.notes:
+            blocks.append(Bullets(tuple(result.notes)))
+        if result.warnings:
+            blocks.append(Bullets(tuple(f"Warning: {w}" for w in result.warnings)))
+        for fname, caption in figures_by_stage.get(name, []):
+            blocks.append(FigureBlock(fname, caption))
+        for tname in result.tables:
+            blocks.append(Paragraph(f"Table {tname}: {result.tables[tname].description} "
+                                    f"({table_files[f'{name}.{tname}']})"))
+    checks = [(n, c) for n in run.plan.order for c in run.results[n].checks]
+    if checks:
+        blocks += [Heading(2, "Validation"),
+                   TableBlock(("stage", "oracle", "error", "tolerance", "rate", "status"),
+                              tuple((n, c.oracle, fmt(c.error), fmt(c.tolerance),
+                                     fmt(c.rate) if c.rate is not None else "–",
+                                     "pass" if c.passed else "FAIL") for n, c in checks))]
+    blocks += [Heading(2, "Stages"),
+               TableBlock(("stage", "status", "why", "seconds"),
+                          tuple((n, "cached" if run.cached[n] else "ran", run.plan.reasons[n],
+                                 fmt(run.seconds[n])) for n in run.plan.order)
+                          + tuple((n, "skipped", why, "–") for n, why in run.plan.skipped.items()))]
+    refs = [r for n in run.plan.order for r in STAGES[n].references]
+    if refs:
+        blocks += [Heading(2, "References"), Bullets(tuple(dict.fromkeys(refs)))]
+    v = versions()
+    blocks.append(Paragraph("Versions: " + ", ".join(f"{k} {val}" for k, val in v.items())))
+    return blocks
+
+
+def _write_table(path: Path, table) -> None:
+    names = list(table.columns)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow([f"{n} ({table.units.get(n)})" if table.units.get(n) else n for n in names])
+        for row in zip(*(table.columns[n] for n in names)):
+            w.writerow([fmt(x) if isinstance(x, float) else x for x in row])
+
+
+def write_report(run, target: Path, figures) -> Path:
+    """Write summary.json, report.md, report.html, figures and tables to ``target``.
+
+    ``figures`` is a list of (stage name, FigureSpec); each figure is saved as PNG and closed.
+    """
+    target = Path(target)
+    with atomic_directory(target) as tmp:
+        figures_by_stage, figure_files = {}, []
+        try:
+            for stage, spec in figures:
+                fname = f"{spec.name}.png"
+                spec.figure.savefig(tmp / fname, dpi=110, bbox_inches="tight")
+                figures_by_stage.setdefault(stage, []).append((fname, spec.caption))
+                figure_files.append(fname)
+        finally:
+            if figures:
+                import matplotlib.pyplot as plt
+                for _, spec in figures:
+                    plt.close(spec.figure)
+        table_files = {}
+        for name in run.plan.order:
+            for tname, table in run.results[name].tables.items():
+                fname = f"{name}_{tname}.csv"
+                _write_table(tmp / fname, table)
+                table_files[f"{name}.{tname}"] = fname
+        (tmp / "summary.json").write_text(
+            json.dumps(summary(run, figure_files, table_files), indent=2, ensure_ascii=False)
+            + "\n", encoding="utf-8")
+        blocks = _document(run, figures_by_stage, table_files)
+        (tmp / "report.md").write_text(to_markdown(blocks), encoding="utf-8")
+        (tmp / "report.html").write_text(to_html(blocks, f"powderbreak: {run.scene.name}"),
+                                         encoding="utf-8")
+    return target

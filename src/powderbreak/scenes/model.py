@@ -1,0 +1,286 @@
+"""Parse and validate a scene.
+
+A scene file has these top-level keys (everything else is an error naming the key path and
+suggesting a close match)::
+
+    name = "infant_formula"          # default: the file name
+    description = "..."
+    outputs = ["critical_energy", ...]   # what the run must produce; required, non-empty
+    figures = true                   # draw the figures of the stages that run
+
+    [parameters]                     # a named parameter set, with overrides
+    set = "report_table3"
+    material.poisson_ratio = 0.3     # any field of material, structure, gas, conditions
+    line.pipe_radius = 0.05
+    [[parameters.line.segments]]     # replaces the whole line layout when given
+    kind = "bend"                    # "straight" (length) or "bend" (curvature_radius, angle_deg)
+    curvature_radius = 1.0
+    angle_deg = 90
+
+    [sizes]                          # particle radii of the study (m), geometric grid
+    min = 5e-6
+    max = 5e-4
+    count = 41
+
+    [<stage name>]                   # options of one stage, e.g. [drift] drag = "stokes"
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._validate import check_choice, check_real, close_matches
+from ..errors import ParameterError, SceneError
+from ..parameter_sets import PARAMETER_SETS
+from ..parameters import (Bend, ConveyingConditions, ConveyingLine, Gas, Material,
+                          ParameterSet, ParticleStructure, StraightRun)
+
+_GROUPS = {"material": Material, "structure": ParticleStructure, "gas": Gas,
+           "conditions": ConveyingConditions}
+
+
+@dataclass(frozen=True)
+class SizeGrid:
+    """Geometric grid of ``count`` particle radii from ``minimum`` to ``maximum`` (m)."""
+
+    minimum: float
+    maximum: float
+    count: int = 41
+
+    def radii(self) -> np.ndarray:
+        if self.count == 1:
+            return np.array([self.minimum])
+        return np.geomspace(self.minimum, self.maximum, self.count)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene: resolved parameters, requested outputs, stage options."""
+
+    name: str
+    description: str
+    parameters: ParameterSet
+    outputs: tuple[str, ...]
+    figures: bool
+    sizes: SizeGrid
+    options: dict = field(hash=False)   # stage name -> options dataclass (all stages)
+    overrides: dict = field(default_factory=dict, hash=False)   # as written, for the record
+    source: str = "<string>"
+
+
+def _stages():
+    from ..stages import STAGES   # the registry, populated on import
+    return STAGES
+
+
+def builtin_scene_names() -> tuple[str, ...]:
+    """Names of the scenes shipped inside the package."""
+    folder = resources.files("powderbreak.scenes") / "builtin"
+    return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml")))
+
+
+def load_scene(name_or_path: str | Path) -> Scene:
+    """Load a built-in scene by name, or a scene file by path."""
+    text = str(name_or_path)
+    if text in builtin_scene_names():
+        res = resources.files("powderbreak.scenes") / "builtin" / f"{text}.toml"
+        return parse_scene(res.read_text(encoding="utf-8"), source=f"built-in scene {text!r}",
+                           default_name=text)
+    path = Path(text)
+    if not path.is_file():
+        raise SceneError(f"scene {text!r}: no such file and no built-in scene of that name"
+                         f"{close_matches(text, builtin_scene_names())}; built-in scenes: "
+                         f"{', '.join(builtin_scene_names())}")
+    try:
+        content = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(f"scene file {str(path)!r} cannot be read: {exc}") from None
+    return parse_scene(content, source=str(path), default_name=path.stem)
+
+
+def parse_scene(text: str, source: str = "<string>", default_name: str = "scene") -> Scene:
+    """Parse TOML text into a :class:`Scene`; every problem is a :class:`SceneError`."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{source}: not valid TOML: {exc}") from None
+    stages = _stages()
+    allowed = {"name", "description", "outputs", "figures", "parameters", "sizes", *stages}
+    _reject_unknown(data, allowed, "")
+    name = _typed(data.get("name", default_name), str, "name")
+    if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
+        raise SceneError(f"name = {name!r}: allowed letters, digits, '_', '-', '.' only "
+                         "(it names the output folder)")
+    description = _typed(data.get("description", ""), str, "description")
+    figures = _typed(data.get("figures", True), bool, "figures")
+    outputs = _outputs(data.get("outputs"), stages)
+    overrides = _typed(data.get("parameters", {}), dict, "parameters")
+    params = _parameters(overrides)
+    sizes = _sizes(_typed(data.get("sizes", {}), dict, "sizes"), params)
+    options = {s: _options(stages[s].options, _typed(data.get(s, {}), dict, s), s)
+               for s in stages}
+    return Scene(name=name, description=description, parameters=params, outputs=outputs,
+                 figures=figures, sizes=sizes, options=options, overrides=overrides,
+                 source=source)
+
+
+# --- helpers -------------------------------------------------------------------------------
+
+_TYPE_WORDS = {str: "a string", bool: "true or false", dict: "a table", list: "an array",
+               int: "an integer", float: "a number"}
+
+
+def _typed(value, kind, path):
+    ok = isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
+    if kind is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not ok:
+        raise SceneError(f"{path} = {value!r}: expected {_TYPE_WORDS[kind]}")
+    return value
+
+
+def _reject_unknown(table: dict, allowed, prefix: str):
+    for key in table:
+        if key not in allowed:
+            where = f"{prefix}.{key}" if prefix else key
+            raise SceneError(f"{where}: unknown key{close_matches(key, allowed)}; allowed: "
+                             f"{', '.join(sorted(allowed))}")
+
+
+def _outputs(value, stages) -> tuple[str, ...]:
+    if value is None:
+        raise SceneError("outputs: required; list what the run must produce, e.g. "
+                         "outputs = [\"critical_energy\"]")
+    _typed(value, list, "outputs")
+    known = {out for st in stages.values() for out in st.provides}
+    if not value:
+        raise SceneError("outputs = []: list at least one output; known: " + ", ".join(sorted(known)))
+    for i, out in enumerate(value):
+        if not isinstance(out, str) or out not in known:
+            hint = close_matches(out, known) if isinstance(out, str) else ""
+            raise SceneError(f"outputs[{i}] = {out!r}: unknown output{hint}; known: "
+                             f"{', '.join(sorted(known))}")
+    return tuple(dict.fromkeys(value))
+
+
+def _parameters(table: dict) -> ParameterSet:
+    _reject_unknown(table, {"set", *_GROUPS, "line"}, "parameters")
+    set_name = _typed(table.get("set", "report_table3"), str, "parameters.set")
+    if set_name not in PARAMETER_SETS:
+        raise SceneError(f"parameters.set = {set_name!r}: unknown parameter set"
+                         f"{close_matches(set_name, PARAMETER_SETS)}; known: "
+                         f"{', '.join(PARAMETER_SETS)}")
+    base = PARAMETER_SETS[set_name]
+    changes = {}
+    for group, cls in _GROUPS.items():
+        if group in table:
+            sub = _typed(table[group], dict, f"parameters.{group}")
+            changes[group] = _replace(getattr(base, group), sub, f"parameters.{group}", cls)
+    if "line" in table:
+        changes["line"] = _line(base.line, _typed(table["line"], dict, "parameters.line"))
+    return dataclasses.replace(base, **changes) if changes else base
+
+
+def _as_scene_error(exc: ParameterError, cls_name: str, path: str) -> SceneError:
+    """Re-word 'Material.poisson_ratio = ...' as 'parameters.material.poisson_ratio = ...'."""
+    msg = str(exc)
+    msg = msg.replace(f"{cls_name}.", f"{path}.", 1) if msg.startswith(cls_name) else f"{path}: {msg}"
+    return SceneError(msg)
+
+
+def _replace(obj, sub: dict, path: str, cls):
+    names = {f.name for f in dataclasses.fields(cls)}
+    _reject_unknown(sub, names, path)
+    try:
+        return dataclasses.replace(obj, **sub)
+    except ParameterError as exc:
+        raise _as_scene_error(exc, cls.__name__, path) from None
+
+
+def _line(base: ConveyingLine, table: dict) -> ConveyingLine:
+    _reject_unknown(table, {"pipe_radius", "segments"}, "parameters.line")
+    segments = base.segments
+    if "segments" in table:
+        raw = _typed(table["segments"], list, "parameters.line.segments")
+        segments = tuple(_segment(s, f"parameters.line.segments[{i}]") for i, s in enumerate(raw))
+    pipe_radius = table.get("pipe_radius", base.pipe_radius)
+    try:
+        return ConveyingLine(pipe_radius=pipe_radius, segments=segments)
+    except ParameterError as exc:
+        raise _as_scene_error(exc, "ConveyingLine", "parameters.line") from None
+
+
+def _segment(raw, path):
+    _typed(raw, dict, path)
+    kind = raw.get("kind")
+    try:
+        check_choice(f"{path}.kind", kind, ("straight", "bend"), error=SceneError)
+        if kind == "straight":
+            _reject_unknown(raw, {"kind", "length"}, path)
+            if "length" not in raw:
+                raise SceneError(f"{path}.length: required for a straight run (m)")
+            return StraightRun(length=raw["length"])
+        _reject_unknown(raw, {"kind", "curvature_radius", "angle_deg"}, path)
+        if "curvature_radius" not in raw:
+            raise SceneError(f"{path}.curvature_radius: required for a bend (m)")
+        angle = check_real(f"{path}.angle_deg", raw.get("angle_deg", 90.0), lower=0.0,
+                           upper=360.0, upper_open=False, error=SceneError)
+        return Bend(curvature_radius=raw["curvature_radius"], angle=math.radians(angle))
+    except ParameterError as exc:
+        raise _as_scene_error(exc, "StraightRun" if kind == "straight" else "Bend", path) from None
+
+
+def _sizes(table: dict, params: ParameterSet) -> SizeGrid:
+    _reject_unknown(table, {"min", "max", "count"}, "sizes")
+    lo = check_real("sizes.min", table.get("min", params.particle_radius_range[0]), lower=0.0,
+                    error=SceneError)
+    hi = check_real("sizes.max", table.get("max", params.particle_radius_range[1]), lower=0.0,
+                    error=SceneError)
+    count = table.get("count", 41)
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 2000:
+        raise SceneError(f"sizes.count = {count!r}: allowed an integer from 1 to 2000")
+    if hi < lo:
+        raise SceneError(f"sizes.max = {hi:g}: must not be below sizes.min = {lo:g}")
+    return SizeGrid(lo, hi, count)
+
+
+def _options(cls, table: dict, path: str):
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    _reject_unknown(table, fields, path)
+    values = {}
+    for key, value in table.items():
+        values[key] = _option_value(fields[key], value, f"{path}.{key}")
+    return cls(**values)
+
+
+def _option_value(f: dataclasses.Field, value: Any, path: str):
+    meta, default = f.metadata, f.default
+    if isinstance(default, tuple):
+        _typed(value, list, path)
+        return tuple(_scalar(meta, default[0] if default else 0.0, v, f"{path}[{i}]")
+                     for i, v in enumerate(value))
+    return _scalar(meta, default, value, path)
+
+
+def _scalar(meta, default, value, path):
+    if meta.get("choices"):
+        return check_choice(path, value, meta["choices"], error=SceneError)
+    if isinstance(default, bool):
+        return _typed(value, bool, path)
+    if isinstance(default, str):
+        return _typed(value, str, path)
+    kind = int if isinstance(default, int) else float
+    _typed(value, kind, path)
+    check_real(path, value, lower=meta.get("lower"), upper=meta.get("upper"),
+               lower_open=meta.get("lower_open", False), upper_open=meta.get("upper_open", False),
+               error=SceneError)
+    return kind(value)

@@ -1,0 +1,73 @@
+"""Stage ``energy_regime``: collision energies of the drift against the critical energy.
+
+For every size pair (a, α) the head-on relative kinetic energy ½ m*(ξ̇(a) − ξ̇(α))² of
+particles drifting at different speeds in the first bend (§6, with the reduced mass of the
+corrected (5.5)) is set against the critical energy (5.8): the ratio says which regime a scene
+is in (MODEL.md §5).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..hertz import collision_energy
+from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult
+from . import STAGES
+
+
+def run(ctx) -> StageResult:
+    drift, crit = ctx.inputs["drift_velocity"], ctx.inputs["critical_energy"]
+    res = StageResult()
+    if not len(drift.curvatures):
+        res.outputs["energy_ratio"] = np.zeros_like(crit.energy)
+        res.notes.append("No bends: no drift-driven collisions.")
+        return res
+    v = drift.velocity[0]
+    a, b = np.meshgrid(drift.radii, drift.radii, indexing="ij")
+    energy = collision_energy(a, b, v[:, None] - v[None, :], ctx.params.material.density)
+    ratio = energy / crit.energy
+    res.outputs["energy_ratio"] = ratio
+    res.extras["collision_energy"] = energy
+    off = ~np.eye(len(drift.radii), dtype=bool)
+    vals = ratio[off]
+    q = res.quantities
+    if vals.size:
+        q["ratio_median"] = Quantity(float(np.median(vals)), "–",
+                                     "median collision-to-critical energy ratio, unequal pairs")
+        q["fraction_breaking"] = Quantity(float(np.mean(vals > 1.0)), "–",
+                                          "fraction of unequal size pairs with ratio > 1")
+        word = ("far past the Hertz threshold: at p0 = σ_f almost every collision 'breaks'; "
+                "σ_f of Table 3 is a yield stress, choose a failure criterion and breakage "
+                "probability accordingly" if np.median(vals) > 1e3 else
+                "near the threshold" if np.median(vals) > 1e-3 else "below the threshold")
+        res.notes.append(f"Regime: median ratio {np.median(vals):.3g} – {word}.")
+    return res
+
+
+def figures(result, ctx):
+    from ._plot import figure, micrometres
+    if "collision_energy" not in result.extras:
+        return []
+    crit = ctx.inputs["critical_energy"]
+    a = micrometres(crit.radii)
+    fig, axes = figure(ncols=3, width=4.2)
+    panels = ((crit.energy, "log10 critical energy (J)"),
+              (result.extras["collision_energy"], "log10 collision energy (J)"),
+              (result.outputs["energy_ratio"], "log10 collision / critical"))
+    for ax, (data, label) in zip(axes, panels):
+        with np.errstate(divide="ignore"):
+            img = ax.pcolormesh(a, a, np.log10(np.where(data > 0, data, np.nan)), shading="auto")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("radius a (µm)")
+        fig.colorbar(img, ax=ax, label=label)
+    axes[0].set_ylabel("radius α (µm)")
+    return [FigureSpec("energy_regime", "Critical energy (5.8) beside the head-on collision "
+                       "energy of the drift in the first bend, and their ratio (the regime).", fig)]
+
+
+STAGES.register("energy_regime", Stage(
+    name="energy_regime", description="collision energy against critical energy (the regime)",
+    run=run, figures=figures, requires=("drift_velocity", "critical_energy"),
+    provides=("energy_ratio",),
+    references=("Richardson et al., ESGI 70 report, §6 (collision energies)",)))

@@ -1,0 +1,123 @@
+"""Stage ``hertz``: Hertz contact, the critical energy on the size-pair grid, and the
+self-checks of the analytic oracles used by the finite-element part (§5)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import quad
+from scipy.optimize import minimize_scalar
+
+from .. import hertz as hz
+from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from . import STAGES
+
+
+@dataclass(frozen=True)
+class HertzOptions:
+    reference_radius: float = option(5e-5, lower=0.0, lower_open=True, unit="m",
+                                     doc="radius of the equal pair reported in the summary")
+
+
+@dataclass(frozen=True)
+class CriticalEnergyField:
+    """E_c (J) on radii × radii (m) for the scene's material, (5.8); symmetric."""
+
+    radii: np.ndarray
+    energy: np.ndarray
+
+
+def _oracle_checks(mat) -> list[Check]:
+    """(5.8) against quadrature of (5.3), and the Huber field against its limits."""
+    checks = []
+    a_star, e_star = 2.5e-5, float(hz.effective_modulus_from_pair(mat))
+    zf = float(hz.failure_approach(a_star, e_star, mat.contact_yield_stress))
+    work, _ = quad(lambda z: float(hz.contact_force(z, a_star, e_star)), 0.0, zf,
+                   epsabs=0.0, epsrel=1e-13)
+    er = float(hz.critical_energy_from_effective(a_star, e_star, mat.contact_yield_stress))
+    checks.append(Check("(5.8) = ∫0^z_f P dz (quadrature)", abs(work / er - 1), 1e-10))
+    p0 = float(hz.peak_pressure(hz.contact_force(zf, a_star, e_star),
+                                hz.contact_radius(hz.contact_force(zf, a_star, e_star), a_star, e_star)))
+    checks.append(Check("p0(z_f) = σ_f (5.2–5.4, 5.7)", abs(p0 / mat.contact_yield_stress - 1), 1e-12))
+    nu = mat.poisson_ratio
+    zeta = np.linspace(0.0, 6.0, 61)
+    axis_r, axis_z = hz.huber_axis_stress(zeta, 1.0, 1.0, nu)
+    full = hz.huber_stress(np.zeros_like(zeta), zeta, 1.0, 1.0, nu)
+    checks.append(Check("Huber field = axis limit (Johnson 3.45)",
+                        float(max(abs(full.sigma_r - axis_r).max(), abs(full.sigma_z - axis_z).max())),
+                        1e-12))
+    if abs(nu - 0.3) < 1e-12:
+        shear = minimize_scalar(lambda z: -float(hz.huber_stress(0.0, z, 1.0, 1.0, nu).max_shear()),
+                                bounds=(0.2, 1.0), method="bounded", options={"xatol": 1e-8})
+        # Johnson (1985) quotes 0.31 p0 at 0.48a; MODEL.md's three-digit values are the oracle.
+        checks.append(Check("max shear 0.310 p0 (Johnson §3.4)", abs(-shear.fun - 0.310), 5e-4))
+        checks.append(Check("depth of max shear 0.481a", abs(shear.x - 0.481), 5e-4))
+    return checks
+
+
+def run(ctx) -> StageResult:
+    mat, o = ctx.params.material, ctx.options
+    a, b = np.meshgrid(ctx.radii, ctx.radii, indexing="ij")
+    energy = hz.critical_energy(a, b, mat)
+    res = StageResult(outputs={"critical_energy": CriticalEnergyField(ctx.radii, energy)})
+    ref = o.reference_radius
+    e_star = float(hz.effective_modulus_from_pair(mat))
+    a_star = float(hz.effective_radius(ref, ref))
+    zf = float(hz.failure_approach(a_star, e_star, mat.contact_yield_stress))
+    q = res.quantities
+    q["effective_modulus"] = Quantity(e_star, "Pa", "E* of two particles of the material")
+    q["critical_energy_pair"] = Quantity(float(hz.critical_energy(ref, ref, mat)), "J",
+                                         f"E_r (5.8), two particles of radius {ref:g} m")
+    q["failure_approach"] = Quantity(zf, "m", "z_f at p0 = σ_f, same pair (5.7)")
+    q["contact_radius_ratio"] = Quantity(float(np.sqrt(a_star * zf) / ref), "–",
+                                         "a_c/a at p0 = σ_f, same pair (5.4)")
+    q["yield_velocity_pair"] = Quantity(float(hz.yield_velocity(ref, ref, mat)), "m/s",
+                                        "relative speed with ½m*V² = E_r, same pair (5.5)")
+    q["johnson_yield_velocity"] = Quantity(
+        float(hz.johnson_yield_velocity(e_star, mat.contact_yield_stress, mat.density)), "m/s",
+        "yield-onset speed ρV²/Y = 26(Y/E*)⁴ (Johnson 1985)")
+    res.checks += _oracle_checks(mat)
+    res.tables["critical_energy"] = Table(
+        {"radius": ctx.radii, "with_equal": np.diag(energy), "with_wall": hz.critical_energy(ctx.radii, np.inf, mat)},
+        {"radius": "m", "with_equal": "J", "with_wall": "J"},
+        "critical energy (5.8) of a particle against an equal one and against a flat wall")
+    return res
+
+
+def figures(result, ctx):
+    from ._plot import figure, micrometres
+    nu = ctx.params.material.poisson_ratio
+    zeta = np.linspace(0.0, 6.0, 301)
+    fig, ax = figure()
+    ax.plot(zeta, hz.cylinder_axis_stress(zeta, 1.0, 1.0), label="two cylinders σ_z/p0 (5.9)")
+    axis_r, axis_z = hz.huber_axis_stress(zeta, 1.0, 1.0, nu)
+    ax.plot(zeta, axis_z, label="two spheres σ_z/p0 (Huber)")
+    ax.plot(zeta, axis_r, "--", label="two spheres σ_r/p0 (Huber)")
+    ax.plot(zeta, -0.5 * (axis_r - axis_z), ":", label="two spheres −max shear/p0")
+    ax.set_xlabel("depth below the contact z/a_c")
+    ax.set_ylabel("stress / p0 (tension positive)")
+    ax.set_title(f"report Figure 6 beside the sphere, ν = {nu:g}")
+    ax.legend(fontsize=8)
+    field = result.outputs["critical_energy"]
+    fig2, ax2 = figure()
+    a = micrometres(field.radii)
+    mesh = ax2.pcolormesh(a, a, np.log10(field.energy), shading="auto")
+    ax2.set_xscale("log")
+    ax2.set_yscale("log")
+    ax2.set_xlabel("radius a (µm)")
+    ax2.set_ylabel("radius α (µm)")
+    fig2.colorbar(mesh, ax=ax2, label="log10 critical energy E_r (J), (5.8)")
+    return [FigureSpec("hertz_axis_stress", "Stress below the contact against depth: the "
+                       "report's two-cylinder curve (5.9, its Figure 6) beside the Huber field of "
+                       "two spheres, which decays much faster.", fig),
+            FigureSpec("critical_energy_map", "Critical energy (5.8) of a collision between "
+                       "radii a and α.", fig2)]
+
+
+STAGES.register("hertz", Stage(
+    name="hertz", description="Hertz contact and the critical energy (report §5)",
+    run=run, figures=figures, provides=("critical_energy",), options=HertzOptions,
+    references=("Hertz, J. reine angew. Math. 92 (1882) 156",
+                "Huber, Ann. Phys. 14 (1904) 153 (stress field under the Hertz pressure)",
+                "Johnson, Contact Mechanics, Cambridge University Press (1985), §3.4, §4.2, §11.3")))
