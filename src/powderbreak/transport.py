@@ -131,6 +131,12 @@ def drift_velocity(radius, density, gas_viscosity, curvature, particle_speed,
     return -speed
 
 
+def gamma_parameter(typical_radius, density, gas_viscosity, curvature, particle_speed):
+    """Γ = 9μ/(2 a0² v0 κ0 ρ_p) (4.7) (–), the drag rate in bend-time units: Γ = 1/St(a0)."""
+    a0 = positive_array("typical_radius", typical_radius)
+    return 9.0 * gas_viscosity / (2.0 * a0**2 * particle_speed * curvature * density)
+
+
 def stokes_number(radius, density, gas_viscosity, curvature, particle_speed):
     """St = τ_p κ v0 (–): relaxation time over the bend time; (4.12) needs St ≪ 1."""
     return relaxation_time(radius, density, gas_viscosity) * curvature * particle_speed

@@ -1,0 +1,7 @@
+"""``python -m powderbreak`` is the ``powderbreak`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

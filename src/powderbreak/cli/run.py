@@ -1,0 +1,39 @@
+"""``powderbreak run [SCENE] [--out DIR] [--no-cache]``: run a scene and write its report."""
+
+from __future__ import annotations
+
+import sys
+
+DEFAULT_SCENE = "infant_formula"
+
+
+def add_parser(sub):
+    p = sub.add_parser("run", help="run a scene (default: the built-in 'infant_formula') and "
+                       "write its report")
+    p.add_argument("scene", nargs="?", default=DEFAULT_SCENE,
+                   help="built-in scene name or path to a scene TOML file")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/<scene>)")
+    p.add_argument("--no-cache", action="store_true", help="recompute every stage")
+    p.add_argument("--cache-dir", metavar="DIR", help="stage cache folder "
+                   "(default: $POWDERBREAK_CACHE or ~/.cache/powderbreak)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def execute(args) -> int:
+    from ..pipeline import run_scene
+    from ..scenes import load_scene
+    scene = load_scene(args.scene)
+    result = run_scene(scene, out_dir=args.out, use_cache=not args.no_cache,
+                       cache_dir=args.cache_dir, progress=not args.quiet)
+    n_cached = sum(result.cached.values())
+    total = sum(result.seconds.values()) + result.figure_seconds
+    print(f"{scene.name}: {len(result.plan.order)} stages ({n_cached} from cache) in "
+          f"{total:.2f} s; report in {result.out_dir}/report.html")
+    for name in result.plan.order:
+        for w in result.results[name].warnings:
+            print(f"  warning [{name}]: {w}", file=sys.stderr)
+    failed = [(n, c) for n in result.plan.order for c in result.results[n].checks if not c.passed]
+    for name, c in failed:
+        print(f"  validation FAILED [{name}]: {c.oracle}: error {c.error:.3g} > "
+              f"{c.tolerance:.3g}", file=sys.stderr)
+    return 1 if failed else 0
