@@ -34,8 +34,10 @@ def check_real(field: str, value, *, lower=None, upper=None, lower_open=True,
     The interval is open at an end when ``*_open`` is true. The message reads
     ``"<field> = <value>: allowed range (lower, upper)"``.
     """
-    allowed = (f"{'(' if lower_open else '['}{'-inf' if lower is None else _fmt(lower)}, "
-               f"{'inf' if upper is None else _fmt(upper)}{')' if upper_open else ']'}")
+    allowed = (f"{'(' if lower_open or lower is None else '['}"
+               f"{'-inf' if lower is None else _fmt(lower)}, "
+               f"{'inf' if upper is None else _fmt(upper)}"
+               f"{')' if upper_open or upper is None else ']'}")
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise error(f"{field} = {_fmt(value)}: expected a number in {allowed}")
     x = float(value)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import flow as fl
-from ..pipeline.stage import Quantity, Stage, StageResult, Table, option
+from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, option
 from . import STAGES
 
 
@@ -102,7 +102,6 @@ def figures(result, ctx):
     ax.set_ylabel("axial speed g(r) / centreline speed")
     ax.set_title(f"Re = {state.reynolds:.3g}: profile used '{state.profile}'")
     ax.legend()
-    from ..pipeline.stage import FigureSpec
     return [FigureSpec("flow_profiles", "Axial velocity profiles g(r) of report §2; the stage "
                        "uses the one named in the title.", fig)]
 

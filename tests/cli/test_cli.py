@@ -1,0 +1,78 @@
+"""The command line, called as main([...])."""
+
+import json
+
+import pytest
+
+from powderbreak.cli import main
+
+
+def test_scenes_lists_builtins(capsys):
+    assert main(["scenes"]) == 0
+    out = capsys.readouterr().out
+    assert "infant_formula" in out and "critical_energy" in out
+
+
+def test_plan_prints_stages_and_reasons_and_runs_nothing(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["plan", "critical_energy"]) == 0
+    out = capsys.readouterr().out
+    assert "1. hertz: provides requested output 'critical_energy'" in out
+    assert "flow: skipped, not needed for the requested outputs" in out
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_check_validates_only(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "infant_formula"]) == 0
+    assert "valid" in capsys.readouterr().out
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_command_line_is_a_clear_error(capsys):
+    assert main(["bogus"]) == 2
+    assert "invalid choice: 'bogus'" in capsys.readouterr().err
+    assert main(["run", "--nope"]) == 2
+    assert main(["--help"]) == 0
+
+
+def test_run_default_output_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "critical_energy", "--quiet"]) == 0
+    summary = json.loads((tmp_path / "reports" / "critical_energy" / "summary.json").read_text())
+    assert [s["name"] for s in summary["stages_run"]] == ["hertz"]
+    e = summary["results"]["hertz"]["critical_energy_pair"]
+    assert e["unit"] == "J" and e["value"] == pytest.approx(3.373e-22, rel=1e-3)
+    assert summary["versions"]["numpy"]
+    assert "report.html" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_default_scene_end_to_end(tmp_path, capsys):
+    """`powderbreak run` with no scene runs infant_formula: every stage, figures, tables."""
+    out = tmp_path / "if"
+    assert main(["run", "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["scene"] == "infant_formula"
+    assert [x["name"] for x in s["stages_run"]] == ["flow", "drift", "wall_impact", "hertz",
+                                                    "energy_regime"]
+    assert all(c["passed"] for c in s["checks"]) and len(s["checks"]) >= 6
+    r = s["results"]
+    assert r["flow"]["reynolds_number"]["value"] == pytest.approx(1.989e4, rel=1e-3)
+    assert r["hertz"]["contact_radius_ratio"]["value"] == pytest.approx(2.4e-4, rel=0.02)
+    assert r["energy_regime"]["ratio_median"]["value"] > 1e3
+    # the 500 µm particle departs from the leading order, and the report says so
+    assert any("depart" in n for n in s["notes"]["drift"])
+    assert any("StokesRangeWarning" in w for w in s["warnings"]["drift"])
+    html = (out / "report.html").read_text()
+    for fig in s["figures"]:
+        assert (out / fig).stat().st_size > 1000 and f'src="{fig}"' in html
+    assert len(s["figures"]) == 8
+    for csv in s["tables"].values():
+        assert (out / csv).read_text().count("\n") >= 2
+    assert (out / "report.md").read_text().startswith("# powderbreak report: infant_formula")
+    # a second run comes from the cache
+    assert main(["run", "--out", str(out), "--quiet"]) == 0
+    s2 = json.loads((out / "summary.json").read_text())
+    assert all(x["cached"] for x in s2["stages_run"])
+    assert s2["results"] == s["results"]

@@ -1,0 +1,49 @@
+"""The planner: exactly the closure of the requested outputs, in dependency order."""
+
+import pytest
+
+from powderbreak.errors import SceneError
+from powderbreak.pipeline.plan import plan_outputs
+from powderbreak.pipeline.stage import Stage, StageResult
+from powderbreak.scenes import load_scene, parse_scene
+from powderbreak.pipeline import plan_scene
+
+
+def _stage(name, provides, requires=()):
+    return Stage(name=name, description=name, run=lambda ctx: StageResult(),
+                 provides=tuple(provides), requires=tuple(requires))
+
+
+STAGES = {s.name: s for s in (
+    _stage("a", ["x"]), _stage("b", ["y"], ["x"]), _stage("c", ["z"]),
+    _stage("d", ["w"], ["y", "z"]), _stage("e", ["v"], ["x"]))}
+
+
+def test_closure_and_order():
+    plan = plan_outputs(["w"], STAGES)
+    assert plan.order == ("a", "b", "c", "d")
+    assert plan.reasons["d"] == "provides requested output 'w'"
+    assert plan.reasons["a"] == "provides 'x' needed by b"
+    assert set(plan.skipped) == {"e"}
+
+
+def test_nothing_else_runs():
+    assert plan_outputs(["x"], STAGES).order == ("a",)
+    assert plan_outputs(["v", "z"], STAGES).order == ("a", "c", "e")
+
+
+def test_unknown_output_and_cycle():
+    with pytest.raises(SceneError, match="no stage provides output 'q'"):
+        plan_outputs(["q"], STAGES)
+    cyclic = {s.name: s for s in (_stage("p", ["x"], ["y"]), _stage("q", ["y"], ["x"]))}
+    with pytest.raises(RuntimeError, match="cycle"):
+        plan_outputs(["x"], cyclic)
+
+
+def test_builtin_plans():
+    assert plan_scene(load_scene("critical_energy")).order == ("hertz",)
+    full = plan_scene(load_scene("infant_formula")).order
+    assert full == ("flow", "drift", "wall_impact", "hertz", "energy_regime")
+    assert plan_scene(parse_scene('outputs = ["energy_ratio"]')).order == \
+        ("flow", "drift", "hertz", "energy_regime")
+    assert "wall_impact" in plan_scene(parse_scene('outputs = ["energy_ratio"]')).skipped

@@ -1,0 +1,96 @@
+"""Running scenes: caching, atomic reports, and only the modules a scene needs."""
+
+import dataclasses
+import json
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from powderbreak.pipeline import run_scene
+from powderbreak.pipeline.cache import ResultCache, cache_key
+from powderbreak.scenes import load_scene, parse_scene
+from powderbreak.stages import STAGES
+
+HERTZ_ONLY = 'outputs = ["critical_energy"]\nfigures = false\n[sizes]\ncount = 5\n'
+
+
+def test_cache_hits_and_bypass(tmp_path):
+    scene = parse_scene(HERTZ_ONLY)
+    first = run_scene(scene, tmp_path / "r1", cache_dir=tmp_path / "c", progress=False)
+    second = run_scene(scene, tmp_path / "r2", cache_dir=tmp_path / "c", progress=False)
+    third = run_scene(scene, tmp_path / "r3", cache_dir=tmp_path / "c", progress=False,
+                      use_cache=False)
+    assert first.cached == {"hertz": False}
+    assert second.cached == {"hertz": True} and third.cached == {"hertz": False}
+    a = json.loads((tmp_path / "r1" / "summary.json").read_text())["results"]
+    b = json.loads((tmp_path / "r2" / "summary.json").read_text())["results"]
+    assert a == b
+
+
+def test_cache_key_depends_on_inputs():
+    scene = parse_scene(HERTZ_ONLY)
+    stage, p, o, r = STAGES["hertz"], scene.parameters, scene.options["hertz"], scene.sizes.radii()
+    k = cache_key(stage, p, o, r, [])
+    assert k == cache_key(stage, p, o, r, [])
+    stiffer = dataclasses.replace(p, material=dataclasses.replace(p.material, young_modulus=4e9))
+    assert k != cache_key(stage, stiffer, o, r, [])
+    assert k != cache_key(stage, p, dataclasses.replace(o, reference_radius=1e-5), r, [])
+    assert k != cache_key(stage, p, o, r[:-1], [])
+    assert k != cache_key(stage, p, o, r, ["upstream"])
+
+
+def test_corrupt_cache_entry_is_a_miss(tmp_path):
+    cache = ResultCache(tmp_path)
+    cache.store("hertz", "k", {"x": 1})
+    assert cache.load("hertz", "k") == {"x": 1}
+    (tmp_path / "hertz-k.pkl").write_bytes(b"not a pickle")
+    assert cache.load("hertz", "k") is None
+
+
+def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):
+    scene = parse_scene(HERTZ_ONLY)
+    out = tmp_path / "report"
+    run_scene(scene, out, progress=False, use_cache=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def broken(ctx):
+        raise RuntimeError("stage blew up")
+    monkeypatch.setitem(STAGES._items, "hertz", dataclasses.replace(STAGES["hertz"], run=broken))
+    with pytest.raises(RuntimeError, match="blew up"):
+        run_scene(scene, out, progress=False, use_cache=False)
+    monkeypatch.undo()
+
+    import powderbreak.report.writer as writer
+
+    def broken_html(*a, **k):
+        raise OSError("disk full")
+    monkeypatch.setattr(writer, "to_html", broken_html)
+    with pytest.raises(OSError, match="disk full"):
+        run_scene(scene, out, progress=False, use_cache=False)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]   # no temporary folders
+
+
+def test_hertz_only_scene_imports_no_fem_and_no_matplotlib(tmp_path):
+    code = textwrap.dedent(f"""
+        import sys
+        from powderbreak.scenes import parse_scene
+        from powderbreak.pipeline import run_scene
+        run = run_scene(parse_scene({HERTZ_ONLY!r}), {str(tmp_path / 'out')!r}, progress=False)
+        assert run.plan.order == ("hertz",), run.plan.order
+        bad = [m for m in ("skfem", "meshio", "matplotlib") if m in sys.modules]
+        print("IMPORTED", bad)
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**__import__("os").environ, "POWDERBREAK_CACHE": str(tmp_path / "c")})
+    assert out.returncode == 0, out.stderr
+    assert "IMPORTED []" in out.stdout
+
+
+def test_stage_warnings_are_recorded_not_raised(tmp_path):
+    scene = parse_scene('outputs = ["drift_velocity"]\nfigures = false\n[sizes]\nmin = 4e-4\n'
+                        'max = 5e-4\ncount = 2\n[drift]\nfull_model_radii = [5e-4]\n')
+    run = run_scene(scene, tmp_path / "o", progress=False)
+    assert any("StokesRangeWarning" in w for w in run.results["drift"].warnings)

@@ -1,0 +1,87 @@
+"""Scene parsing: the bad-scene corpus, built-in scenes, overrides and defaults."""
+
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+from powderbreak.cli import main
+from powderbreak.errors import SceneError
+from powderbreak.scenes import builtin_scene_names, load_scene, parse_scene
+
+BAD = sorted((Path(__file__).parent / "bad").glob("*.toml"))
+
+
+def _expected(path: Path) -> str:
+    first = path.read_text(encoding="utf-8").splitlines()[0]
+    assert first.startswith("# expect: "), f"{path.name} must say what it expects"
+    return first[len("# expect: "):]
+
+
+def test_corpus_is_not_empty():
+    assert len(BAD) >= 15
+
+
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_bad_scene_gives_clear_error(path):
+    with pytest.raises(SceneError) as err:
+        load_scene(path)
+    assert re.search(_expected(path), str(err.value)), str(err.value)
+
+
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_bad_scene_on_the_command_line_writes_nothing(path, tmp_path, capsys):
+    out = tmp_path / "report"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.startswith("powderbreak: error:")
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_missing_scene_file(tmp_path):
+    with pytest.raises(SceneError, match="no such file and no built-in scene.*infant_formula"):
+        load_scene(tmp_path / "nope.toml")
+    with pytest.raises(SceneError, match=r"did you mean 'infant_formula'\?"):
+        load_scene("infant_formul")
+
+
+@pytest.mark.parametrize("name", builtin_scene_names())
+def test_builtin_scenes_parse(name):
+    scene = load_scene(name)
+    assert scene.name == name and scene.outputs
+
+
+def test_overrides_and_line_replacement():
+    scene = parse_scene("""
+outputs = ["flow"]
+[parameters]
+set = "report_table3"
+material.young_modulus = 1e9
+conditions.particle_speed = 20.0
+line.pipe_radius = 0.025
+[[parameters.line.segments]]
+kind = "bend"
+curvature_radius = 0.5
+angle_deg = 45
+[sizes]
+count = 5
+[drift]
+drag = "schiller_naumann"
+full_model_radii = [1e-5]
+""")
+    p = scene.parameters
+    assert p.material.young_modulus == 1e9 and p.material.poisson_ratio == 0.3
+    assert p.conditions.particle_speed == 20.0 and p.line.pipe_radius == 0.025
+    assert len(p.line.segments) == 1 and p.line.segments[0].angle == pytest.approx(math.pi / 4)
+    assert scene.options["drift"].drag == "schiller_naumann"
+    assert scene.options["drift"].full_model_radii == (1e-5,)
+    assert scene.options["wall_impact"].start_depth == 3.0      # defaults in one place
+    assert len(scene.sizes.radii()) == 5
+    assert scene.sizes.radii()[0] == pytest.approx(5e-6)        # from the parameter set
+
+
+def test_outputs_are_deduplicated_in_order():
+    scene = parse_scene('outputs = ["flow", "critical_energy", "flow"]')
+    assert scene.outputs == ("flow", "critical_energy")

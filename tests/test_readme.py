@@ -1,0 +1,38 @@
+"""The README's examples are tests: its scene parses and plans, its Python snippet runs."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+from powderbreak.pipeline import plan_scene
+from powderbreak.scenes import parse_scene
+
+README = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+
+
+def _blocks(lang):
+    return re.findall(rf"```{lang}\n(.*?)```", README, flags=re.S)
+
+
+def test_two_commands_near_the_top():
+    bash = _blocks("bash")
+    assert bash[0].strip() == "python3 -m pip install . && powderbreak run"
+    assert bash[1].strip() == 'python3 -m pip install -e ".[test]" && python3 -m pytest'
+    ci = (Path(__file__).parents[1] / ".ci" / "run").read_text()
+    assert bash[1].strip() in ci
+
+
+def test_readme_scene_is_valid():
+    (toml,) = _blocks("toml")
+    scene = parse_scene(toml)
+    assert scene.name == "fast_conveying"
+    assert plan_scene(scene).order == ("flow", "drift", "wall_impact", "hertz", "energy_regime")
+
+
+def test_readme_python_snippet_runs():
+    (code,) = _blocks("python")
+    namespace = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    e = namespace["hertz"].critical_energy(50e-6, 50e-6, namespace["p"].material)
+    assert float(e) == pytest.approx(3.37e-22, rel=2e-3)
