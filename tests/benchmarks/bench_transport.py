@@ -100,7 +100,7 @@ def _markdown(rows, path, repeats):
               f"{stiff['DOP853'] / stiff['Radau']:.0f}× and RK45 {stiff['RK45'] / stiff['Radau']:.0f}× "
               "the time of Radau. `method=\"auto\"` therefore takes Radau when the drag rate times "
               f"the bend time exceeds {tr.STIFF_RATIO:g}, and DOP853 otherwise; LSODA, which "
-              "switches by itself, is the fastest at loose tolerances and a good explicit choice.", ""]
+              "switches by itself, is the fastest here at loose tolerances.", ""]
     path.write_text("\n".join(lines) + "\n")
 
 
