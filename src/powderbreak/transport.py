@@ -151,7 +151,8 @@ class BendTrajectory:
     t (s), s (m, arclength of the centreline point), xi (m, towards the inside of the bend),
     s_dot, xi_dot (m/s); xi_leading (m): the leading-order (4.12) trajectory at the same
     times; hit_wall: the particle touched the outer wall before leaving the bend; method, nfev,
-    njev: solver used and its work; stokes_number: τ_p κ v0.
+    njev: solver used and its work; stokes_number: τ_p κ v0; max_particle_reynolds: the
+    largest Re_p met along the path.
     """
 
     t: np.ndarray
@@ -165,6 +166,7 @@ class BendTrajectory:
     nfev: int
     njev: int
     stokes_number: float
+    max_particle_reynolds: float
 
     @property
     def mean_drift_velocity(self) -> float:
@@ -259,7 +261,7 @@ def solve_bend_transport(radius, density, gas_viscosity, pipe_radius, curvature_
         t=t_out * T, s=y[0] / kappa0, xi=y[2] * pipe_radius, s_dot=y[1] * v0,
         xi_dot=y[3] * pipe_radius / T, xi_leading=xi_lead * pipe_radius,
         hit_wall=bool(len(sol.t_events[1])), method=chosen, nfev=int(sol.nfev),
-        njev=int(sol.njev), stokes_number=1.0 / k_stokes)
+        njev=int(sol.njev), stokes_number=1.0 / k_stokes, max_particle_reynolds=re_seen[0])
 
 
 def leading_order_departure(stokes_number, angle):

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import warnings
+
 import numpy as np
 
 from .. import transport as tr
+from ..errors import StokesRangeWarning
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
 from . import STAGES
 
@@ -45,11 +48,16 @@ def run(ctx) -> StageResult:
     flow = ctx.inputs["flow"]
     mat, gas, v0 = p.material, p.gas, p.conditions.particle_speed
     curvatures = np.array([b.curvature for b in {b.curvature_radius: b for b in p.line.bends}.values()])
-    drift = np.array([tr.drift_velocity(ctx.radii, mat.density, gas.viscosity, k, v0,
-                                        radial_position=o.radial_position, profile=flow.profile,
-                                        exponent=flow.exponent, drag=o.drag,
-                                        gas_density=gas.density)
-                      for k in curvatures]).reshape(len(curvatures), len(ctx.radii))
+    # One call over the grid and the extra radii, so a drag-range warning is given once.
+    extra = np.array([5e-5, *o.full_model_radii])
+    radii_all = np.concatenate([ctx.radii, extra])
+    drift_all = np.array([tr.drift_velocity(radii_all, mat.density, gas.viscosity, k, v0,
+                                            radial_position=o.radial_position,
+                                            profile=flow.profile, exponent=flow.exponent,
+                                            drag=o.drag, gas_density=gas.density)
+                          for k in curvatures]).reshape(len(curvatures), len(radii_all))
+    n = len(ctx.radii)
+    drift = drift_all[:, :n]
     res = StageResult(outputs={"drift_velocity": DriftField(ctx.radii, curvatures, drift, v0)})
     tau = tr.relaxation_time(ctx.radii, mat.density, gas.viscosity)
     res.tables["drift"] = Table(
@@ -63,11 +71,10 @@ def run(ctx) -> StageResult:
         return res
     bend = p.line.bends[0]
     k0 = bend.curvature
+    lead_extra = drift_all[list(curvatures).index(k0), n:]
     st = tr.stokes_number(ctx.radii, mat.density, gas.viscosity, k0, v0)
     res.quantities["drift_at_50um"] = Quantity(
-        float(tr.drift_velocity(5e-5, mat.density, gas.viscosity, k0, v0, o.radial_position,
-                                flow.profile, flow.exponent, o.drag, gas.density)),
-        "m/s", "leading-order drift (4.14) of a 50 µm particle, first bend")
+        float(lead_extra[0]), "m/s", "leading-order drift (4.14) of a 50 µm particle, first bend")
     bad = ctx.radii[st > LEADING_ORDER_LIMIT]
     if bad.size:
         res.notes.append(f"The leading order (4.12) needs τ_p κ v0 ≪ 1; it exceeds "
@@ -76,15 +83,25 @@ def run(ctx) -> StageResult:
     rows = {k: [] for k in ("radius", "stokes_number", "method", "nfev", "hit_wall",
                             "mean_drift_full", "drift_leading", "relative_departure")}
     trajectories = []
-    for a in ctx.progress(o.full_model_radii, desc="full Frenet model", unit="size"):
-        traj = tr.solve_bend_transport(a, mat.density, gas.viscosity, p.line.pipe_radius,
-                                       bend.curvature_radius, bend.angle, v0,
-                                       start_position=o.radial_position, profile=flow.profile,
-                                       exponent=flow.exponent, drag=o.drag,
-                                       gas_density=gas.density, method=o.method, rtol=o.rtol,
-                                       atol=o.rtol * 1e-3)
-        lead = float(tr.drift_velocity(a, mat.density, gas.viscosity, k0, v0, o.radial_position,
-                                       flow.profile, flow.exponent, o.drag, gas.density))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", StokesRangeWarning)    # summarised once below
+        solved = [tr.solve_bend_transport(a, mat.density, gas.viscosity, p.line.pipe_radius,
+                                          bend.curvature_radius, bend.angle, v0,
+                                          start_position=o.radial_position, profile=flow.profile,
+                                          exponent=flow.exponent, drag=o.drag,
+                                          gas_density=gas.density, method=o.method, rtol=o.rtol,
+                                          atol=o.rtol * 1e-3)
+                  for a in ctx.progress(o.full_model_radii, desc="full Frenet model", unit="size")]
+    beyond = [a for a, t in zip(o.full_model_radii, solved)
+              if t.max_particle_reynolds > tr.STOKES_REYNOLDS_LIMIT]
+    if o.drag == "stokes" and beyond:
+        warnings.warn(f"Stokes drag used at particle Reynolds number up to "
+                      f"{max(t.max_particle_reynolds for t in solved):.3g} > "
+                      f"{tr.STOKES_REYNOLDS_LIMIT:g} in the full bend transport (radii ≥ "
+                      f"{min(beyond) * 1e6:.3g} µm); choose drag = 'schiller_naumann'",
+                      StokesRangeWarning, stacklevel=2)
+    for a, traj, lead in zip(o.full_model_radii, solved, lead_extra[1:]):
+        lead = float(lead)
         trajectories.append((a, traj))
         for key, val in (("radius", a), ("stokes_number", traj.stokes_number),
                          ("method", traj.method), ("nfev", traj.nfev), ("hit_wall", traj.hit_wall),
