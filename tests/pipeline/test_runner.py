@@ -94,3 +94,22 @@ def test_stage_warnings_are_recorded_not_raised(tmp_path):
                         'max = 5e-4\ncount = 2\n[drift]\nfull_model_radii = [5e-4]\n')
     run = run_scene(scene, tmp_path / "o", progress=False)
     assert any("StokesRangeWarning" in w for w in run.results["drift"].warnings)
+
+
+def test_warm_run_reuses_figures_and_imports_no_matplotlib(tmp_path):
+    scene = ('outputs = ["drift_velocity", "critical_energy"]\n[sizes]\ncount = 3\n'
+             '[drift]\nfull_model_radii = [5e-6]\n')
+    code = textwrap.dedent(f"""
+        import sys
+        from powderbreak.scenes import parse_scene
+        from powderbreak.pipeline import run_scene
+        run = run_scene(parse_scene({scene!r}), {str(tmp_path / 'out')!r}, progress=False)
+        print("CACHED", all(run.cached.values()), "MPL", "matplotlib" in sys.modules)
+    """)
+    env = {**__import__("os").environ, "POWDERBREAK_CACHE": str(tmp_path / "c")}
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+            for _ in range(2)]
+    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr + runs[1].stderr
+    assert "CACHED False MPL True" in runs[0].stdout
+    assert "CACHED True MPL False" in runs[1].stdout
+    assert len(list((tmp_path / "out").glob("*.png"))) == 5

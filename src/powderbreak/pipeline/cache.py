@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -47,10 +48,23 @@ def _canonical(obj):
     return obj
 
 
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """SHA-256 of the package's own source files: any change of code invalidates the cache,
+    so a stale result can never outlive the code that made it."""
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 def cache_key(stage, params, options, radii, upstream_keys) -> str:
-    """SHA-256 over the stage's name and version, the package version, parameters, options,
-    radii and the keys of the upstream results it consumes."""
+    """SHA-256 over the stage's name and version, the package version and source code,
+    parameters, options, radii and the keys of the upstream results it consumes."""
     payload = {"stage": stage.name, "version": stage.version, "package": __version__,
+               "code": code_fingerprint(),
                "params": _canonical(params), "options": _canonical(options),
                "radii": _canonical(np.asarray(radii, float)), "upstream": sorted(upstream_keys)}
     blob = json.dumps(payload, sort_keys=True, separators=(",", ":")).encode()

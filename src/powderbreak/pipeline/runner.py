@@ -90,13 +90,43 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
         if scene.figures:
             t0 = time.perf_counter()
             for name in plan.order:
-                stage = STAGES[name]
-                if stage.figures is not None:
-                    figures += [(name, spec) for spec in stage.figures(run.results[name],
-                                                                         contexts[name])]
+                if STAGES[name].figures is not None:
+                    figures += [(name, fig) for fig in
+                                _figures(STAGES[name], run.results[name], contexts[name],
+                                         cache, keys[name])]
             run.figure_seconds = time.perf_counter() - t0
         run.out_dir = write_report(run, target, figures)
     return run
+
+
+@dataclass(frozen=True)
+class RenderedFigure:
+    """A stage figure rendered to PNG bytes, with its file stem and caption."""
+
+    name: str
+    caption: str
+    png: bytes
+
+
+def _figures(stage, result, ctx, cache, key) -> list[RenderedFigure]:
+    """The stage's figures as PNG, from the cache when the stage's inputs are unchanged, so a
+    warm run imports no matplotlib."""
+    rendered = cache.load(f"{stage.name}-figures", key)
+    if rendered is not None:
+        return rendered
+    import io
+
+    import matplotlib.pyplot as plt
+    rendered = []
+    for spec in stage.figures(result, ctx):
+        buf = io.BytesIO()
+        try:
+            spec.figure.savefig(buf, format="png", dpi=110)
+        finally:
+            plt.close(spec.figure)
+        rendered.append(RenderedFigure(spec.name, spec.caption, buf.getvalue()))
+    cache.store(f"{stage.name}-figures", key, rendered)
+    return rendered
 
 
 def _providers(stage, stages):

@@ -173,22 +173,16 @@ def _write_table(path: Path, table) -> None:
 def write_report(run, target: Path, figures) -> Path:
     """Write summary.json, report.md, report.html, figures and tables to ``target``.
 
-    ``figures`` is a list of (stage name, FigureSpec); each figure is saved as PNG and closed.
+    ``figures`` is a list of (stage name, RenderedFigure), written as PNG files.
     """
     target = Path(target)
     with atomic_directory(target) as tmp:
         figures_by_stage, figure_files = {}, []
-        try:
-            for stage, spec in figures:
-                fname = f"{spec.name}.png"
-                spec.figure.savefig(tmp / fname, dpi=110, bbox_inches="tight")
-                figures_by_stage.setdefault(stage, []).append((fname, spec.caption))
-                figure_files.append(fname)
-        finally:
-            if figures:
-                import matplotlib.pyplot as plt
-                for _, spec in figures:
-                    plt.close(spec.figure)
+        for stage, fig in figures:
+            fname = f"{fig.name}.png"
+            (tmp / fname).write_bytes(fig.png)
+            figures_by_stage.setdefault(stage, []).append((fname, fig.caption))
+            figure_files.append(fname)
         table_files = {}
         for name in run.plan.order:
             for tname, table in run.results[name].tables.items():
