@@ -1,0 +1,88 @@
+r"""Axisymmetric linear elasticity as scikit-fem forms.
+
+Displacement u = (u_r, u_z) in the meridian plane (x[0] = r, x[1] = z). Strains, engineering
+shear γ_rz:
+
+    ε_rr = ∂u_r/∂r,  ε_zz = ∂u_z/∂z,  ε_θθ = u_r/r (the hoop strain),  γ_rz = ∂u_r/∂z + ∂u_z/∂r
+
+Stress σ = λ tr(ε) I + 2μ ε. Every integral carries the weight 2πr of the body of revolution;
+u_r = 0 on the axis is imposed as a Dirichlet condition.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from skfem import BilinearForm, Functional, LinearForm
+
+
+def lame_from_youngpoisson(young, poisson):
+    """Lamé constants (λ, μ) from Young's modulus and Poisson's ratio (same units as E)."""
+    lam = young * poisson / ((1 + poisson) * (1 - 2 * poisson))
+    mu = young / (2 * (1 + poisson))
+    return lam, mu
+
+
+def strain(u, r):
+    """(ε_rr, ε_zz, ε_θθ, γ_rz) of a vector DiscreteField at radii r."""
+    return u.grad[0][0], u.grad[1][1], u.value[0] / r, u.grad[0][1] + u.grad[1][0]
+
+
+def stress(u, r, lam, mu):
+    """(σ_r, σ_z, σ_θ, τ_rz) of a vector DiscreteField at radii r."""
+    err, ezz, ett, grz = strain(u, r)
+    tr = err + ezz + ett
+    return lam * tr + 2 * mu * err, lam * tr + 2 * mu * ezz, lam * tr + 2 * mu * ett, mu * grz
+
+
+def stiffness(lam, mu) -> BilinearForm:
+    """a(u, v) = ∫ σ(u) : ε(v) 2πr dr dz."""
+    @BilinearForm
+    def form(u, v, w):
+        r = w.x[0]
+        eu, ev = strain(u, r), strain(v, r)
+        tr_u, tr_v = eu[0] + eu[1] + eu[2], ev[0] + ev[1] + ev[2]
+        energy = lam * tr_u * tr_v + 2 * mu * (eu[0] * ev[0] + eu[1] * ev[1] + eu[2] * ev[2]
+                                               + 0.5 * eu[3] * ev[3])
+        return energy * 2 * np.pi * r
+    return form
+
+
+def hertz_pressure_load(contact_radius, peak_pressure=1.0) -> LinearForm:
+    """l(v) = −∫ p(r) n·v 2πr ds with p = p0 (1 − (r/a_c)²)^{1/2} (5.1, corrected), on a facet
+    basis of the loaded boundary; the pressure pushes into the body."""
+    @LinearForm
+    def form(v, w):
+        r = w.x[0]
+        p = peak_pressure * np.sqrt(np.clip(1.0 - (r / contact_radius) ** 2, 0.0, None))
+        return -p * (w.n[0] * v.value[0] + w.n[1] * v.value[1]) * 2 * np.pi * r
+    return form
+
+
+def body_force_load(force_z) -> LinearForm:
+    """l(v) = ∫ b_z v_z 2πr dr dz: a uniform body force per unit volume (the d'Alembert force
+    of a particle decelerated by one contact)."""
+    @LinearForm
+    def form(v, w):
+        return force_z * v.value[1] * 2 * np.pi * w.x[0]
+    return form
+
+
+@Functional
+def volume(w):
+    """∫ 2πr dr dz: the volume of the body of revolution."""
+    return 2 * np.pi * w.x[0]
+
+
+def stress_component(index, lam, mu) -> LinearForm:
+    """l(φ) = ∫ σ_index(u_h) φ dr dz, the right-hand side of an L² projection (plane measure,
+    so the axis is not down-weighted); u_h is passed to ``asm`` as ``u=...``."""
+    @LinearForm
+    def form(phi, w):
+        return stress(w["u"], w.x[0], lam, mu)[index] * phi.value
+    return form
+
+
+@BilinearForm
+def plane_mass(u, v, w):
+    """∫ u v dr dz."""
+    return u.value * v.value

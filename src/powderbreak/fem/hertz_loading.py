@@ -1,0 +1,190 @@
+r"""A sphere (solid or hollow) loaded by the Hertz pressure at its pole (MODEL.md §7).
+
+The pressure p(r) = p0 (1 − (r/a_c)²)^{1/2} acts on the outer surface around the pole. Two
+supports: ``compression`` — two opposite contacts, a quarter section with u_z = 0 on the
+equator; ``inertia`` — one contact balanced by the particle's inertia, a half section with the
+uniform d'Alembert body force b_z = P/V and the rigid translation removed by fixing u_z at the
+opposite pole (the load is self-equilibrated to round-off, so this changes no stress).
+
+Nondimensional inside (a = 1, E = 1, p0 = 1): the stress over p0 depends only on ν, t/a and
+a_c/a. :func:`solve_hertz_loading` is the SI entry point.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validate import check_choice, check_positive, check_real
+from ..errors import ParameterError, ValidityWarning
+from ..hertz import AxisymmetricStress
+from . import forms
+from .linsolve import factorize
+from .meshes import SphereMesh, check_resolution, sphere_section
+
+SUPPORTS = {"compression": "quarter", "inertia": "half"}
+#: Hertz's half-space assumption needs a_c ≪ a; beyond this the result is flagged.
+HERTZ_VALIDITY = 0.1
+
+
+def _locking_check(order, poisson):
+    if order == 1 and poisson > 0.45:
+        raise ParameterError(
+            f"poisson_ratio = {poisson:g} with element_order = 1: linear triangles lock "
+            "(volumetric locking) near incompressibility; allowed ν ≤ 0.45 for P1, use "
+            "element_order = 2")
+    if order == 2 and poisson > 0.495:
+        warnings.warn(f"poisson_ratio = {poisson:g}: near-incompressible; P2 stresses carry "
+                      "pressure oscillations of a few per cent", ValidityWarning, stacklevel=3)
+
+
+@dataclass
+class HertzProblem:
+    """Mesh, bases, stiffness and its factorisation for one (mesh, ν, order, support); each
+    :meth:`solve` is a new load case on the same factorisation."""
+
+    sphere: SphereMesh
+    poisson: float
+    order: int = 2
+    support: str = "inertia"
+    solver: str = "auto"
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, asm
+        check_choice("element_order", self.order, (1, 2))
+        check_choice("support", self.support, tuple(SUPPORTS))
+        check_real("poisson_ratio", self.poisson, lower=-1.0, upper=0.5)
+        if SUPPORTS[self.support] != self.sphere.section:
+            raise ParameterError(f"support = {self.support!r} needs a {SUPPORTS[self.support]} "
+                                 f"section; the mesh is a {self.sphere.section} section")
+        _locking_check(self.order, self.poisson)
+        mesh = self.sphere.mesh
+        elem = ElementTriP2() if self.order == 2 else ElementTriP1()
+        self.basis = Basis(mesh, ElementVector(elem), intorder=2 * self.order + 1)
+        self.scalar_basis = self.basis.with_element(elem)
+        self.lam, self.mu = forms.lame_from_youngpoisson(1.0, self.poisson)
+        self.K = asm(forms.stiffness(self.lam, self.mu), self.basis)
+        fixed = [self.basis.get_dofs("axis").all("u^1")]
+        if self.support == "compression":
+            fixed.append(self.basis.get_dofs("equator").all("u^2"))
+        else:
+            south = int(np.argmin(np.hypot(mesh.p[0], mesh.p[1] + 1.0)))
+            fixed.append(self.basis.nodal_dofs[1, [south]])
+        self.fixed = np.unique(np.concatenate(fixed))
+        self.free = np.setdiff1d(np.arange(self.basis.N), self.fixed)
+        self.volume = float(forms.volume.assemble(self.scalar_basis))
+
+    @property
+    def n_dofs(self) -> int:
+        return int(self.basis.N)
+
+    def _solve_free(self, rhs):
+        if "K" not in self._cache:
+            kff = self.K[self.free][:, self.free]
+            self._cache["K"], self._cache["solver"] = factorize(kff, self.solver)
+        x = np.zeros(self.basis.N)
+        x[self.free] = self._cache["K"](rhs[self.free])
+        return x
+
+    def load_vector(self, contact_radius):
+        """Assembled Hertz pressure (and, for ``inertia``, the balancing body force)."""
+        from skfem import FacetBasis, asm
+        mesh = self.sphere.mesh
+        if contact_radius > max(self.sphere.contact_radii) * (1 + 1e-9):
+            raise ParameterError(f"contact radius a_c/a = {contact_radius:g} exceeds the mesh's "
+                                 f"contact zone ({max(self.sphere.contact_radii):g})")
+        fb = FacetBasis(mesh, self.basis.elem, facets=mesh.boundaries["contact"], intorder=12)
+        f = asm(forms.hertz_pressure_load(contact_radius), fb)
+        total = float(f[self.basis.nodal_dofs[1]].sum()
+                      + (f[self.basis.facet_dofs[1]].sum() if self.order == 2 else 0.0))
+        if self.support == "inertia":
+            f = f + asm(forms.body_force_load(-total / self.volume), self.basis)
+        return f, -total
+
+    def solve(self, contact_radius) -> "HertzSolution":
+        """Solve the load case a_c/a = ``contact_radius`` (nondimensional, p0 = 1)."""
+        ac = check_real("contact_radius (a_c/a)", contact_radius, lower=0.0, upper=0.5,
+                        upper_open=False)
+        check_resolution(self.sphere, ac)
+        if ac > HERTZ_VALIDITY:
+            warnings.warn(f"a_c/a = {ac:g} > {HERTZ_VALIDITY:g}: outside Hertz's small-contact "
+                          "validity; the prescribed Hertz pressure is no longer the contact "
+                          "pressure of a sphere", ValidityWarning, stacklevel=2)
+        f, load = self.load_vector(ac)
+        u = self._solve_free(f)
+        return HertzSolution(self, ac, u, self._recover(u), load)
+
+    def _recover(self, u):
+        """L² projection (plane measure) of σ_r, σ_z, σ_θ, τ_rz onto the scalar basis."""
+        from skfem import asm
+        if "M" not in self._cache:
+            self._cache["M"], _ = factorize(asm(forms.plane_mass, self.scalar_basis), "superlu")
+        uh = self.basis.interpolate(u)
+        return np.array([self._cache["M"](asm(forms.stress_component(i, self.lam, self.mu),
+                                              self.scalar_basis, u=uh)) for i in range(4)])
+
+
+@dataclass(frozen=True)
+class HertzSolution:
+    """One load case: displacement dofs (units p0 a/E), recovered stresses (units p0, rows
+    σ_r, σ_z, σ_θ, τ_rz), the applied force P (units p0 a²)."""
+
+    problem: HertzProblem
+    contact_radius: float
+    displacement: np.ndarray
+    nodal_stress: np.ndarray
+    force: float
+
+    def stress_at(self, r, z) -> AxisymmetricStress:
+        """Recovered stress (over p0) at points (r, z) of the section (over a)."""
+        pts = np.vstack([np.ravel(r), np.ravel(z)]).astype(float)
+        probe = self.problem.scalar_basis.probes(pts)
+        sr, sz, st, trz = (probe @ c for c in self.nodal_stress)
+        shape = np.shape(np.broadcast_arrays(r, z)[0])
+        return AxisymmetricStress(sr.reshape(shape), st.reshape(shape), sz.reshape(shape),
+                                  trz.reshape(shape))
+
+    def axis_stress(self, depth) -> AxisymmetricStress:
+        """Stress on the axis at ``depth`` below the loaded pole (over a)."""
+        depth = np.asarray(depth, float)
+        return self.stress_at(np.zeros_like(depth), 1.0 - depth)
+
+    def inner_surface_stress(self, polar_angle) -> AxisymmetricStress:
+        """Stress just inside the inner surface at polar angles from the loaded pole (rad)."""
+        rho = self.problem.sphere.inner_radius * (1 + 1e-9)
+        phi = np.asarray(polar_angle, float)
+        return self.stress_at(rho * np.sin(phi), rho * np.cos(phi))
+
+    def energy(self) -> float:
+        """Strain energy ½ uᵀKu (units p0² a³/E)."""
+        u = self.displacement
+        return 0.5 * float(u @ (self.problem.K @ u))
+
+
+def exact_force(contact_radius, peak_pressure=1.0):
+    """P = (2/3) π a_c² p0, the integral of the Hertz pressure (5.2)."""
+    return 2.0 / 3.0 * np.pi * contact_radius**2 * peak_pressure
+
+
+def solve_hertz_loading(outer_radius, contact_radius, peak_pressure, young_modulus,
+                        poisson_ratio, wall_thickness=None, *, support="inertia",
+                        element_order=2, mesh: SphereMesh | None = None, **mesh_options):
+    """SI entry point: a sphere of ``outer_radius`` (m), hollow with ``wall_thickness`` (m)
+    or solid (``None``), under the Hertz pressure of ``contact_radius`` (m) and
+    ``peak_pressure`` (Pa). Returns (solution, scale) where the solution is nondimensional
+    and ``scale`` holds the factors to SI: stress × p0 (Pa), lengths × a (m), displacement
+    × p0 a/E (m)."""
+    a = check_positive("outer_radius", outer_radius)
+    check_positive("peak_pressure", peak_pressure)
+    check_positive("young_modulus", young_modulus)
+    t = None if wall_thickness is None else check_positive("wall_thickness", wall_thickness) / a
+    ac = check_positive("contact_radius", contact_radius) / a
+    if mesh is None:
+        mesh = sphere_section((ac,), t, SUPPORTS[support], **mesh_options)
+    problem = HertzProblem(mesh, poisson_ratio, element_order, support)
+    sol = problem.solve(ac)
+    scale = {"stress": peak_pressure, "length": a, "displacement": peak_pressure * a / young_modulus}
+    return sol, scale

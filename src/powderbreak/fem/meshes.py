@@ -1,0 +1,336 @@
+r"""Meridian sections of solid and hollow spheres, graded toward the loaded pole.
+
+The section lies in the (r, z) half-plane r ≥ 0 with the sphere's centre at the origin and
+the loaded pole at P = (0, a). ``half``: z ∈ [−a, a] (one contact balanced by inertia);
+``quarter``: z ≥ 0 (two opposite contacts, symmetric about the equator).
+
+Grading. A coarse Delaunay mesh of the section is refined (red–green–blue, longest-edge
+closure, so element angles stay bounded) until every element's longest edge is below the size
+field
+
+    h*(x) = min(h_max, h_wall, min over a_c of [a_c/n + g · max(0, |x − P| − k a_c)])
+
+a uniform zone of size a_c/n within k a_c of the pole, then growth with slope g (a neighbour
+size ratio of about 1 + g). One mesh serves several contact radii at once, so the stiffness
+matrix is factored once for all of them. Hollow walls get at least ``wall_elements`` elements
+through the thickness (h_wall = t/wall_elements).
+
+Vertices lie on the circles: every refinement moves new boundary vertices from the chords back
+onto the circle. The triangles stay straight-sided; the chord error h²/(8a) is largest where
+elements are largest, away from the contact, where it is below 1e-3 a for h_max = 0.09 a, and
+at the contact it is (a_c/n)²/(8a), negligible against the discretisation error there.
+
+Boundaries are tagged from the construction (axis r = 0, equator z = 0, outer ρ = a, inner
+ρ = a − t), never from facet midpoints, and a check refuses a mesh with an empty boundary.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from .._validate import check_choice, check_positive, check_real
+
+SECTIONS = ("half", "quarter")
+BOUNDARY_NAMES = ("axis", "equator", "outer", "inner", "contact")
+#: Refused beyond this many elements (a few ten thousand unknowns with P2).
+MAX_ELEMENTS = 60000
+
+
+@dataclass(frozen=True)
+class SphereMesh:
+    """A tagged, graded meridian section (nondimensional: outer radius 1).
+
+    mesh: the scikit-fem ``MeshTri`` with ``boundaries`` axis, outer, contact and (where they
+    exist) equator and inner; inner_radius: 1 − t/a (0 for a solid sphere); section: 'half' or
+    'quarter'; contact_radii: the a_c/a the grading was built for.
+    """
+
+    mesh: object
+    inner_radius: float
+    section: str
+    contact_radii: tuple[float, ...]
+    options: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def hollow(self) -> bool:
+        return self.inner_radius > 0
+
+    @property
+    def wall_thickness(self) -> float:
+        """t/a (1 for a solid sphere)."""
+        return 1.0 - self.inner_radius
+
+    def boundary_names(self) -> tuple[str, ...]:
+        return tuple(self.mesh.boundaries)
+
+
+def _coarse_points(inner, section, h0):
+    """Points on rings between ``inner`` and 1, on the axis and (quarter) the equator."""
+    phi_max = np.pi if section == "half" else np.pi / 2
+    t = 1.0 - inner if inner > 0 else 1.0
+    n_layers = max(1, int(np.ceil(t / h0)))
+    radii = np.linspace(inner, 1.0, n_layers + 1) if inner > 0 else np.linspace(0.0, 1.0, n_layers + 1)
+    pts = []
+    for rho in radii:
+        if rho == 0.0:
+            pts.append([0.0, 0.0])
+            continue
+        n = max(2, int(np.ceil(rho * phi_max / min(h0, 1.5 * t))))
+        phi = np.linspace(0.0, phi_max, n + 1)
+        pts += list(zip(rho * np.sin(phi), rho * np.cos(phi)))
+    p = np.array(pts).T
+    p[0, np.abs(p[0]) < 1e-14] = 0.0
+    p[1, np.abs(p[1]) < 1e-14] = 0.0
+    return p
+
+
+def _coarse_mesh(inner, section, h0):
+    from scipy.spatial import Delaunay
+    from skfem import MeshTri
+    p = _coarse_points(inner, section, h0)
+    tri = Delaunay(p.T).simplices.T
+    c = p[:, tri].mean(axis=1)
+    keep = np.hypot(c[0], c[1]) > inner                     # drop the hole of a hollow sphere
+    area = 0.5 * np.abs(np.cross((p[:, tri[1]] - p[:, tri[0]]).T, (p[:, tri[2]] - p[:, tri[0]]).T))
+    keep &= area > 1e-12
+    return MeshTri(p, np.ascontiguousarray(tri[:, keep]))
+
+
+def _project_boundary(mesh, inner):
+    """Move boundary vertices off the axis and equator back onto their circle."""
+    p = mesh.p.copy()
+    nodes = mesh.boundary_nodes()
+    x, z = p[0, nodes], p[1, nodes]
+    rho = np.hypot(x, z)
+    on_line = (x == 0.0) | (z == 0.0)
+    target = np.where(inner > 0 and True, np.where(rho < 0.5 * (1.0 + inner), inner, 1.0), 1.0)
+    move = ~on_line & (rho > 0)
+    p[:, nodes[move]] *= (target[move] / rho[move])
+    return type(mesh)(np.ascontiguousarray(p), mesh.t)
+
+
+def size_field(x, contact_radii, elements_per_contact, growth, fine_zone, max_size, wall_size,
+               wall_thickness=1.0):
+    """h*(x) of the module docstring at points x (2, N); nondimensional. ``wall_size`` applies
+    within 5 t of the pole; farther away the wall keeps at least two elements (size 2 ×
+    ``wall_size``, capped at t/2)."""
+    d = np.hypot(x[0], x[1] - 1.0)
+    h = np.full(x.shape[1], max_size)
+    for ac in contact_radii:
+        h = np.minimum(h, ac / elements_per_contact + growth * np.maximum(0.0, d - fine_zone * ac))
+    far_wall = min(2.0 * wall_size, 0.5 * wall_thickness)
+    return np.minimum(h, np.where(d < 5.0 * wall_thickness, wall_size, far_wall))
+
+
+def _longest_edge(mesh):
+    p, t = mesh.p, mesh.t
+    e = [np.hypot(*(p[:, t[i]] - p[:, t[j]])) for i, j in ((0, 1), (1, 2), (0, 2))]
+    return np.max(e, axis=0)
+
+
+def _snap_contact_edges(mesh, radii):
+    """Move the outer vertex nearest to each contact edge r = a_c onto it (along the circle),
+    where that is a small move, so that the Hertz pressure's square-root edge falls on a
+    vertex and the load integrates to quadrature accuracy."""
+    p = mesh.p.copy()
+    nodes = mesh.boundary_nodes()
+    top = nodes[(np.abs(np.hypot(p[0, nodes], p[1, nodes]) - 1.0) < 1e-12) & (p[1, nodes] > 0)
+                & (p[0, nodes] > 0)]
+    h = _longest_edge(mesh)
+    for ac in radii:
+        phi = np.arcsin(ac)
+        k = top[np.argmin(np.abs(np.arctan2(p[0, top], p[1, top]) - phi))]
+        local = h[np.any(mesh.t == k, axis=0)].min()
+        if np.hypot(p[0, k] - np.sin(phi), p[1, k] - np.cos(phi)) < 0.3 * local:
+            p[:, k] = np.sin(phi), np.cos(phi)
+    return type(mesh)(np.ascontiguousarray(p), mesh.t)
+
+
+def tag_boundaries(mesh, inner, section, contact_radius):
+    """Tag the boundary facets from the geometry the mesh was built on (exact coordinates)."""
+    f = mesh.facets[:, mesh.boundary_facets()]
+    ids = mesh.boundary_facets()
+    x, z = mesh.p[0, f], mesh.p[1, f]
+    rho = np.hypot(x, z)
+    axis = np.all(x == 0.0, axis=0)
+    equator = np.all(z == 0.0, axis=0) & ~axis
+    tol = 1e-9
+    outer = np.all(np.abs(rho - 1.0) < tol, axis=0) & ~axis & ~equator
+    inner_b = (np.all(np.abs(rho - inner) < tol, axis=0) & ~axis & ~equator) if inner > 0 \
+        else np.zeros_like(outer)
+    unknown = ~(axis | equator | outer | inner_b)
+    if unknown.any():
+        raise RuntimeError(f"{unknown.sum()} boundary facets belong to no named boundary")
+    contact = outer & (np.min(x, axis=0) < contact_radius) & (np.max(z, axis=0) > 0)
+    tags = {"axis": ids[axis], "outer": ids[outer], "contact": ids[contact]}
+    if section == "quarter":
+        tags["equator"] = ids[equator]
+    if inner > 0:
+        tags["inner"] = ids[inner_b]
+    empty = [name for name, facets in tags.items() if len(facets) == 0]
+    if empty:
+        raise RuntimeError(f"mesh boundaries {empty} are empty; a load or support there would "
+                           "silently assemble to zero")
+    return mesh.with_boundaries(tags)
+
+
+def sphere_section(contact_radii, wall_thickness=None, section="half", *,
+                   elements_per_contact=8, growth=0.5, fine_zone=1.0, max_size=0.09,
+                   wall_elements=4) -> SphereMesh:
+    """Build a graded meridian section of a sphere of outer radius 1.
+
+    Parameters
+    ----------
+    contact_radii : a_c/a values (each in [1e-5, 0.5]) the mesh must resolve.
+    wall_thickness : t/a in (0, 1) for a hollow sphere; ``None`` for a solid one.
+    section : 'half' (one contact, inertia) or 'quarter' (two opposite contacts).
+    elements_per_contact : n, element size a_c/n at the contact.
+    growth : g, size growth slope away from the fine zone (neighbour ratio ≈ 1 + g).
+    fine_zone : k, radius of the uniform zone around the pole in units of a_c.
+    max_size : largest element size (over a).   wall_elements : elements through the wall.
+    """
+    check_choice("section", section, SECTIONS)
+    radii = tuple(float(check_real("contact_radius (a_c/a)", ac, lower=1e-5, upper=0.5,
+                                   lower_open=False, upper_open=False))
+                  for ac in np.atleast_1d(contact_radii))
+    if not radii:
+        raise ParameterError("contact_radii: give at least one a_c/a")
+    t = 1.0 if wall_thickness is None else check_real("wall_thickness (t/a)", wall_thickness,
+                                                       lower=0.0, upper=1.0)
+    inner = 0.0 if wall_thickness is None else 1.0 - t
+    check_positive("elements_per_contact", elements_per_contact)
+    check_real("growth", growth, lower=0.0, upper=1.0)
+    if wall_thickness is not None and wall_elements < 2:
+        raise ParameterError(f"wall_elements = {wall_elements!r}: allowed 2 or more")
+    wall_size = t / wall_elements if wall_thickness is not None else np.inf
+    with _quiet_skfem():
+        mesh = _coarse_mesh(inner, section, min(max_size, 0.25, 2 * wall_size))
+        mesh = _project_boundary(mesh, inner)
+        mesh = _refine(mesh, inner, radii, elements_per_contact, growth, fine_zone, max_size,
+                       wall_size, t)
+        mesh = _snap_contact_edges(mesh, radii)
+        mesh = tag_boundaries(mesh, inner, section, max(radii))
+    return SphereMesh(mesh, inner, section, radii,
+                      dict(elements_per_contact=elements_per_contact, growth=growth,
+                           fine_zone=fine_zone, max_size=max_size, wall_elements=wall_elements))
+
+
+@contextlib.contextmanager
+def _quiet_skfem():
+    """scikit-fem logs a note on array layout for every mesh over 1000 vertices."""
+    log = logging.getLogger("skfem")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
+def _refine(mesh, inner, radii, elements_per_contact, growth, fine_zone, max_size, wall_size, t):
+    for _ in range(200):
+        target = size_field(mesh.p[:, mesh.t].mean(axis=1), radii, elements_per_contact, growth,
+                            fine_zone, max_size, wall_size, t)
+        marked = np.nonzero(_longest_edge(mesh) > target)[0]
+        if marked.size == 0:
+            break
+        if mesh.t.shape[1] > MAX_ELEMENTS:
+            raise ParameterError(
+                f"mesh for a_c/a = {min(radii):g}, t/a = {t:g} needs more than {MAX_ELEMENTS} "
+                "elements; coarsen elements_per_contact or growth")
+        mesh = _project_boundary(mesh.refined(marked), inner)
+    if mesh.t.shape[1] > MAX_ELEMENTS:
+        raise ParameterError(
+            f"mesh for a_c/a = {min(radii):g}, t/a = {t:g} has {mesh.t.shape[1]} elements, more "
+            f"than {MAX_ELEMENTS}; coarsen elements_per_contact or growth")
+    return mesh
+
+
+# --- meshio round trip ----------------------------------------------------------------------
+
+def write_mesh(sphere: SphereMesh, path: str | Path) -> Path:
+    """Write the mesh with its boundary tags and metadata (meshio; VTU by default)."""
+    import meshio
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    m = sphere.mesh
+    # One line cell per boundary facet, tagged by name; a contact facet is also an outer one,
+    # so it carries the contact id and is read back into both.
+    facet_tag = {}
+    for i, name in enumerate(BOUNDARY_NAMES, start=1):
+        for f in m.boundaries.get(name, ()):
+            facet_tag[int(f)] = i
+    facets = np.array(sorted(facet_tag), dtype=np.int64)
+    cells = [("triangle", m.t.T.astype(np.int64)), ("line", m.facets[:, facets].T.astype(np.int64))]
+    tags = [np.zeros(m.t.shape[1], dtype=np.int64),
+            np.array([facet_tag[f] for f in facets], dtype=np.int64)]
+    points = np.column_stack([m.p.T, np.zeros(m.p.shape[1])])
+    out = meshio.Mesh(points, cells, cell_data={"boundary_id": tags})
+    tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
+    out.write(tmp)
+    tmp.replace(path)
+    return path
+
+
+def read_mesh(path: str | Path) -> SphereMesh:
+    """Read a mesh written by :func:`write_mesh` (or any meshio file with the same
+    ``boundary_id`` line cells) back into a tagged :class:`SphereMesh`.
+
+    The inner radius and the section are read off the geometry and the tags; the contact
+    radii from the extent of the contact boundary.
+    """
+    import meshio
+    from skfem import MeshTri
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(f"mesh file {str(path)!r} does not exist")
+    raw = meshio.read(path)
+    tri = [c.data for c in raw.cells if c.type == "triangle"]
+    if not tri:
+        raise ParameterError(f"mesh file {str(path)!r} has no triangles")
+    with _quiet_skfem():
+        mesh = MeshTri(np.ascontiguousarray(raw.points[:, :2].T), np.ascontiguousarray(tri[0].T))
+    key = {tuple(sorted(f)): i for i, f in enumerate(mesh.facets.T)}
+    groups = {}
+    for block, ids in zip(raw.cells, raw.cell_data["boundary_id"]):
+        if block.type == "line":
+            for f, i in zip(block.data, ids):
+                groups.setdefault(BOUNDARY_NAMES[int(i) - 1], []).append(key[tuple(sorted(f))])
+    if "contact" in groups:
+        groups["outer"] = groups.get("outer", []) + groups["contact"]
+    tags = {name: np.array(sorted(v), dtype=np.int64) for name, v in groups.items()}
+    missing = {"axis", "outer", "contact"} - set(tags)
+    if missing:
+        raise ParameterError(f"mesh file {str(path)!r} lacks the boundaries {sorted(missing)}")
+    def radius_of(name):
+        nodes = np.unique(mesh.facets[:, tags[name]])
+        return float(np.median(np.hypot(*mesh.p[:, nodes])))
+    inner = radius_of("inner") if "inner" in tags else 0.0
+    contact_nodes = np.unique(mesh.facets[:, tags["contact"]])
+    section = "quarter" if "equator" in tags else "half"
+    return SphereMesh(mesh.with_boundaries(tags), inner, section,
+                      (float(mesh.p[0, contact_nodes].max()),))
+
+
+def pole_element_size(sphere: SphereMesh) -> float:
+    """Longest edge of the elements touching the loaded pole (over a)."""
+    m = sphere.mesh
+    pole = np.argmin(np.hypot(m.p[0], m.p[1] - 1.0))
+    return float(_longest_edge(m)[np.any(m.t == pole, axis=0)].max())
+
+
+def check_resolution(sphere: SphereMesh, contact_radius: float, minimum: float = 3.0) -> None:
+    """Refuse a load case whose contact radius the mesh cannot resolve (fewer than
+    ``minimum`` elements across a_c at the pole)."""
+    h = pole_element_size(sphere)
+    if contact_radius < minimum * h:
+        raise ParameterError(
+            f"contact radius a_c/a = {contact_radius:g} is not resolved by this mesh: the "
+            f"elements at the pole are {h:.3g} across, at most a_c/{minimum:g} is needed; "
+            "build the mesh for this contact radius")

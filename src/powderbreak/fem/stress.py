@@ -1,0 +1,84 @@
+"""Reading a recovered stress field: peak fits, depth crossings, the largest tension."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..hertz import AxisymmetricStress
+
+MEASURES = ("von_mises", "sigma_z", "max_principal")
+
+
+def measure(stress: AxisymmetricStress, name: str) -> np.ndarray:
+    """|measure| of a stress field: von Mises, |σ_z| or |σ1| (over p0)."""
+    if name == "von_mises":
+        return stress.von_mises()
+    if name == "sigma_z":
+        return np.abs(stress.sigma_z)
+    if name == "max_principal":
+        return np.abs(stress.principal()[..., 0])
+    raise KeyError(name)
+
+
+def smooth_peak(x, y, half_width, degree=4):
+    """(value, location) of the maximum of samples y(x), from a least-squares polynomial of
+    ``degree`` on ``half_width`` either side of the largest sample.
+
+    A pointwise argmax of a finite-element field sits on element nodes; the fit recovers the
+    peak of a flat maximum between them (on the Huber field it is exact to 3e-4 in location).
+    """
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    i = int(np.argmax(y))
+    window = np.abs(x - x[i]) <= half_width
+    poly = np.polynomial.Polynomial.fit(x[window], y[window], degree)
+    fine = np.linspace(x[window].min(), x[window].max(), 2001)
+    j = int(np.argmax(poly(fine)))
+    return float(poly(fine[j])), float(fine[j])
+
+
+def fall_depth(depth, values, threshold):
+    """The depth beyond which ``values`` stay below ``threshold`` (linear interpolation at the
+    last crossing); ``inf`` when they do not fall below it within the sampled range."""
+    depth, values = np.asarray(depth, float), np.asarray(values, float)
+    above = np.nonzero(values >= threshold)[0]
+    if above.size == 0:
+        return float(depth[0])
+    k = above[-1]
+    if k == len(depth) - 1:
+        return float("inf")
+    d0, d1, v0, v1 = depth[k], depth[k + 1], values[k], values[k + 1]
+    return float(d0 + (v0 - threshold) / (v0 - v1) * (d1 - d0))
+
+
+@dataclass(frozen=True)
+class Tension:
+    """Largest principal stress σ1 (over p0) of a field, where it sits and what that place is."""
+
+    value: float
+    r: float
+    z: float
+    place: str
+
+
+def largest_tension(solution) -> Tension:
+    """σ1 at the recovery nodes; the place is 'contact edge' (outer surface within 3 a_c of
+    the pole), 'inner wall' (inner surface) or 'interior'."""
+    sr, sz, st, trz = solution.nodal_stress
+    s1 = AxisymmetricStress(sr, st, sz, trz).principal()[:, 0]
+    x = solution.problem.scalar_basis.doflocs
+    k = int(np.argmax(s1))
+    r, z = x[:, k]
+    rho = np.hypot(r, z)
+    ac = solution.contact_radius
+    inner = solution.problem.sphere.inner_radius
+    if abs(rho - 1.0) < 1e-6 and np.hypot(r, z - 1.0) < 3 * ac:
+        place = "contact edge"
+    elif inner > 0 and abs(rho - inner) < 1e-6:
+        place = "inner wall"
+    elif abs(rho - 1.0) < 1e-6:
+        place = "outer surface"
+    else:
+        place = "interior"
+    return Tension(float(s1[k]), float(r), float(z), place)
