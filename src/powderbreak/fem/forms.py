@@ -24,7 +24,7 @@ def lame_from_youngpoisson(young, poisson):
 
 def strain(u, r):
     """(ε_rr, ε_zz, ε_θθ, γ_rz) of a vector DiscreteField at radii r."""
-    return u.grad[0][0], u.grad[1][1], u.value[0] / r, u.grad[0][1] + u.grad[1][0]
+    return u.grad[0][0], u.grad[1][1], u[0] / r, u.grad[0][1] + u.grad[1][0]
 
 
 def stress(u, r, lam, mu):
@@ -47,15 +47,21 @@ def stiffness(lam, mu) -> BilinearForm:
     return form
 
 
-def hertz_pressure_load(contact_radius, peak_pressure=1.0) -> LinearForm:
-    """l(v) = −∫ p(r) n·v 2πr ds with p = p0 (1 − (r/a_c)²)^{1/2} (5.1, corrected), on a facet
-    basis of the loaded boundary; the pressure pushes into the body."""
+def pressure_load(pressure) -> LinearForm:
+    """l(v) = −∫ p(x) n·v 2πr ds on a facet basis of the loaded boundary; ``pressure`` maps the
+    points x (2, ...) to p, positive pushing into the body."""
     @LinearForm
     def form(v, w):
-        r = w.x[0]
-        p = peak_pressure * np.sqrt(np.clip(1.0 - (r / contact_radius) ** 2, 0.0, None))
-        return -p * (w.n[0] * v.value[0] + w.n[1] * v.value[1]) * 2 * np.pi * r
+        p = pressure(w.x)
+        return -p * (w.n[0] * v[0] + w.n[1] * v[1]) * 2 * np.pi * w.x[0]
     return form
+
+
+def hertz_pressure(contact_radius, peak_pressure=1.0):
+    """p(x) = p0 (1 − (r/a_c)²)^{1/2} (5.1, corrected), r = x[0]; zero beyond a_c."""
+    def p(x):
+        return peak_pressure * np.sqrt(np.clip(1.0 - (x[0] / contact_radius) ** 2, 0.0, None))
+    return p
 
 
 def body_force_load(force_z) -> LinearForm:
@@ -63,7 +69,7 @@ def body_force_load(force_z) -> LinearForm:
     of a particle decelerated by one contact)."""
     @LinearForm
     def form(v, w):
-        return force_z * v.value[1] * 2 * np.pi * w.x[0]
+        return force_z * v[1] * 2 * np.pi * w.x[0]
     return form
 
 
@@ -78,11 +84,11 @@ def stress_component(index, lam, mu) -> LinearForm:
     so the axis is not down-weighted); u_h is passed to ``asm`` as ``u=...``."""
     @LinearForm
     def form(phi, w):
-        return stress(w["u"], w.x[0], lam, mu)[index] * phi.value
+        return stress(w["u"], w.x[0], lam, mu)[index] * phi
     return form
 
 
 @BilinearForm
 def plane_mass(u, v, w):
     """∫ u v dr dz."""
-    return u.value * v.value
+    return u * v

@@ -29,15 +29,23 @@ SUPPORTS = {"compression": "quarter", "inertia": "half"}
 HERTZ_VALIDITY = 0.1
 
 
+#: Largest ν per element order in this pure-displacement formulation, and where a warning
+#: starts (measured against Huber at a_c/a = 0.01: P2 at ν = 0.49 errs by 4 % of p0 in σ_z,
+#: at ν = 0.499 by 21 %).
+POISSON_LIMITS = {1: (0.4, 0.45), 2: (0.45, 0.49)}
+
+
 def _locking_check(order, poisson):
-    if order == 1 and poisson > 0.45:
+    warn_above, refuse_above = POISSON_LIMITS[order]
+    if poisson > refuse_above:
         raise ParameterError(
-            f"poisson_ratio = {poisson:g} with element_order = 1: linear triangles lock "
-            "(volumetric locking) near incompressibility; allowed ν ≤ 0.45 for P1, use "
-            "element_order = 2")
-    if order == 2 and poisson > 0.495:
-        warnings.warn(f"poisson_ratio = {poisson:g}: near-incompressible; P2 stresses carry "
-                      "pressure oscillations of a few per cent", ValidityWarning, stacklevel=3)
+            f"poisson_ratio = {poisson:g} with element_order = {order}: the displacement "
+            f"formulation locks near incompressibility (volumetric locking); allowed ν ≤ "
+            f"{refuse_above:g} for P{order}" + (", use element_order = 2" if order == 1 else ""))
+    if poisson > warn_above:
+        warnings.warn(f"poisson_ratio = {poisson:g} with P{order}: near-incompressible; the "
+                      "stresses carry volumetric-locking errors of several per cent of p0",
+                      ValidityWarning, stacklevel=3)
 
 
 @dataclass
@@ -89,33 +97,43 @@ class HertzProblem:
         x[self.free] = self._cache["K"](rhs[self.free])
         return x
 
-    def load_vector(self, contact_radius):
-        """Assembled Hertz pressure (and, for ``inertia``, the balancing body force)."""
+    def load_vector(self, pressure, boundary="contact"):
+        """Assembled load of ``pressure`` (a function of x) on ``boundary`` and, for the
+        ``inertia`` support, the uniform body force that balances it. Returns (f, P) with P
+        the force the pressure applies along −z (units p0 a²)."""
         from skfem import FacetBasis, asm
         mesh = self.sphere.mesh
-        if contact_radius > max(self.sphere.contact_radii) * (1 + 1e-9):
-            raise ParameterError(f"contact radius a_c/a = {contact_radius:g} exceeds the mesh's "
-                                 f"contact zone ({max(self.sphere.contact_radii):g})")
-        fb = FacetBasis(mesh, self.basis.elem, facets=mesh.boundaries["contact"], intorder=12)
-        f = asm(forms.hertz_pressure_load(contact_radius), fb)
-        total = float(f[self.basis.nodal_dofs[1]].sum()
-                      + (f[self.basis.facet_dofs[1]].sum() if self.order == 2 else 0.0))
+        fb = FacetBasis(mesh, self.basis.elem, facets=mesh.boundaries[boundary], intorder=12)
+        f = asm(forms.pressure_load(pressure), fb)
+        # Lagrange bases sum to one, so the z-entries of f add up to the z-force.
+        z_dofs = np.concatenate([self.basis.nodal_dofs[1]]
+                                + ([self.basis.facet_dofs[1]] if self.order == 2 else []))
+        total = float(f[z_dofs].sum())
         if self.support == "inertia":
             f = f + asm(forms.body_force_load(-total / self.volume), self.basis)
         return f, -total
 
-    def solve(self, contact_radius) -> "HertzSolution":
-        """Solve the load case a_c/a = ``contact_radius`` (nondimensional, p0 = 1)."""
+    def solve_pressure(self, pressure, boundary="outer") -> "ElasticSolution":
+        """Solve for a general pressure on ``boundary`` (for exactness tests)."""
+        f, load = self.load_vector(pressure, boundary)
+        u = self._solve_free(f)
+        return ElasticSolution(self, float("nan"), u, self._recover(u), load)
+
+    def solve(self, contact_radius) -> "ElasticSolution":
+        """Solve the Hertz load case a_c/a = ``contact_radius`` (nondimensional, p0 = 1)."""
         ac = check_real("contact_radius (a_c/a)", contact_radius, lower=0.0, upper=0.5,
                         upper_open=False)
         check_resolution(self.sphere, ac)
+        if ac > max(self.sphere.contact_radii) * (1 + 1e-9):
+            raise ParameterError(f"contact radius a_c/a = {ac:g} exceeds the mesh's contact "
+                                 f"zone ({max(self.sphere.contact_radii):g})")
         if ac > HERTZ_VALIDITY:
             warnings.warn(f"a_c/a = {ac:g} > {HERTZ_VALIDITY:g}: outside Hertz's small-contact "
                           "validity; the prescribed Hertz pressure is no longer the contact "
                           "pressure of a sphere", ValidityWarning, stacklevel=2)
-        f, load = self.load_vector(ac)
+        f, load = self.load_vector(forms.hertz_pressure(ac), "contact")
         u = self._solve_free(f)
-        return HertzSolution(self, ac, u, self._recover(u), load)
+        return ElasticSolution(self, ac, u, self._recover(u), load)
 
     def _recover(self, u):
         """L² projection (plane measure) of σ_r, σ_z, σ_θ, τ_rz onto the scalar basis."""
@@ -128,9 +146,10 @@ class HertzProblem:
 
 
 @dataclass(frozen=True)
-class HertzSolution:
+class ElasticSolution:
     """One load case: displacement dofs (units p0 a/E), recovered stresses (units p0, rows
-    σ_r, σ_z, σ_θ, τ_rz), the applied force P (units p0 a²)."""
+    σ_r, σ_z, σ_θ, τ_rz), the applied force P (units p0 a²); contact_radius is a_c/a for a
+    Hertz load (nan otherwise)."""
 
     problem: HertzProblem
     contact_radius: float

@@ -97,7 +97,8 @@ def _coarse_mesh(inner, section, h0):
     tri = Delaunay(p.T).simplices.T
     c = p[:, tri].mean(axis=1)
     keep = np.hypot(c[0], c[1]) > inner                     # drop the hole of a hollow sphere
-    area = 0.5 * np.abs(np.cross((p[:, tri[1]] - p[:, tri[0]]).T, (p[:, tri[2]] - p[:, tri[0]]).T))
+    e1, e2 = p[:, tri[1]] - p[:, tri[0]], p[:, tri[2]] - p[:, tri[0]]
+    area = 0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0])
     keep &= area > 1e-12
     return MeshTri(p, np.ascontiguousarray(tri[:, keep]))
 
@@ -250,6 +251,18 @@ def _refine(mesh, inner, radii, elements_per_contact, growth, fine_zone, max_siz
             f"mesh for a_c/a = {min(radii):g}, t/a = {t:g} has {mesh.t.shape[1]} elements, more "
             f"than {MAX_ELEMENTS}; coarsen elements_per_contact or growth")
     return mesh
+
+
+def refine_uniformly(sphere: SphereMesh, times: int = 1) -> SphereMesh:
+    """Split every element into four ``times`` times, moving new boundary vertices back onto
+    the circles and re-tagging the boundaries (for uniform-refinement convergence studies)."""
+    mesh = sphere.mesh
+    with _quiet_skfem():
+        for _ in range(times):
+            mesh = _project_boundary(type(mesh)(mesh.p, mesh.t).refined(), sphere.inner_radius)
+        mesh = tag_boundaries(mesh, sphere.inner_radius, sphere.section, max(sphere.contact_radii))
+    return SphereMesh(mesh, sphere.inner_radius, sphere.section, sphere.contact_radii,
+                      sphere.options)
 
 
 # --- meshio round trip ----------------------------------------------------------------------

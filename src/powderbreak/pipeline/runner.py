@@ -41,6 +41,10 @@ def _progress_factory(enabled: bool):
 def _run_stage(stage, ctx: StageContext) -> StageResult:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
+        # Deprecation notices of the libraries are for developers (the tests turn them into
+        # errors), not findings of a run.
+        warnings.simplefilter("ignore", DeprecationWarning)
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
         result = stage.run(ctx)
     for w in caught:
         msg = f"{w.category.__name__}: {w.message}"

@@ -80,6 +80,7 @@ class StageResult:
     checks: list[Check] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     extras: dict[str, Any] = field(default_factory=dict)   # stage-internal data for figures
+    files: dict[str, bytes] = field(default_factory=dict)  # extra files for the report folder
 
 
 @dataclass(frozen=True)

@@ -102,6 +102,7 @@ def summary(run, figure_files, table_files) -> dict:
         "notes": {n: run.results[n].notes for n in run.plan.order},
         "warnings": {n: run.results[n].warnings for n in run.plan.order},
         "figures": figure_files,
+        "files": [f for n in run.plan.order for f in run.results[n].files],
         "tables": table_files,
         "versions": versions(),
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
@@ -183,6 +184,9 @@ def write_report(run, target: Path, figures) -> Path:
             (tmp / fname).write_bytes(fig.png)
             figures_by_stage.setdefault(stage, []).append((fname, fig.caption))
             figure_files.append(fname)
+        for name in run.plan.order:
+            for fname, content in run.results[name].files.items():
+                (tmp / fname).write_bytes(content)
         table_files = {}
         for name in run.plan.order:
             for tname, table in run.results[name].tables.items():

@@ -1,0 +1,141 @@
+"""The Hertz-pressure model against Huber, Hertz and scaling, and its extreme cases."""
+
+import warnings
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+from powderbreak import hertz as hz
+from powderbreak.errors import ParameterError, ValidityWarning
+from powderbreak.fem.hertz_loading import HertzProblem, exact_force, solve_hertz_loading
+from powderbreak.fem.meshes import sphere_section
+from powderbreak.fem.stress import smooth_peak
+
+
+def solve(ac, nu=0.3, wall=None, support="inertia", order=2, **mesh):
+    section = "half" if support == "inertia" else "quarter"
+    return HertzProblem(sphere_section((ac,), wall, section, **mesh), nu, order, support).solve(ac)
+
+
+def max_shear(sol, ac):
+    d = np.linspace(0.0, 2 * ac, 801)
+    return smooth_peak(d, sol.axis_stress(d).max_shear(), 0.25 * ac)
+
+
+def huber_max_shear(nu):
+    res = minimize_scalar(lambda z: -float(hz.huber_stress(0.0, z, 1, 1, nu).max_shear()),
+                          bounds=(0.2, 1.0), method="bounded", options={"xatol": 1e-9})
+    return -res.fun, res.x
+
+
+@pytest.fixture(scope="module")
+def small():
+    return {ac: solve(ac) for ac in (1e-4, 0.01, 0.05)}
+
+
+@pytest.mark.parametrize("ac", [1e-4, 0.01])
+def test_max_shear_against_huber(small, ac):
+    value, depth = max_shear(small[ac], ac)
+    assert value == pytest.approx(0.310, rel=0.01)
+    assert depth / ac == pytest.approx(0.481, rel=0.03)
+
+
+@pytest.mark.parametrize("ac", [1e-4, 0.01, 0.05])
+def test_sigma_z_on_the_axis_against_huber(small, ac):
+    z = np.linspace(0.0, 5 * ac, 201)
+    _, sz = hz.huber_axis_stress(z, ac, 1.0, 0.3)
+    assert np.abs(small[ac].axis_stress(z).sigma_z - sz).max() < 0.02
+
+
+def test_finite_sphere_effect_at_005(small):
+    """At a_c/a = 0.05 the sphere is not a half-space: σ_r on the axis departs from Huber by
+    ≈ 0.85 (a_c/a) p0 at the pole. The FE max shear still meets 1 % of Huber's, and its depth
+    is checked against a converged FE reference (the half-space depth is off by this model
+    error, not by the discretisation)."""
+    ac = 0.05
+    value, depth = max_shear(small[ac], ac)
+    assert value == pytest.approx(0.310, rel=0.01)
+    ref_value, ref_depth = max_shear(solve(ac, elements_per_contact=16), ac)
+    assert depth == pytest.approx(ref_depth, rel=0.03)
+    assert value == pytest.approx(ref_value, rel=2e-3)
+    for a in (0.05, 0.02):
+        sol = small[a] if a in small else solve(a)
+        sr_fe = sol.axis_stress(np.array([0.0])).sigma_r[0]
+        sr_h = hz.huber_axis_stress(0.0, a, 1.0, 0.3)[0]
+        assert (sr_h - sr_fe) / a == pytest.approx(0.85, rel=0.15)   # scales with a_c/a
+
+
+def test_max_shear_converges_at_second_order():
+    ac = 1e-4
+    ref, _ = huber_max_shear(0.3)
+    errors = [abs(max_shear(solve(ac, elements_per_contact=n), ac)[0] / ref - 1) for n in (2, 4, 8)]
+    rate = np.polyfit(np.log([1.0, 0.5, 0.25]), np.log(errors), 1)[0]
+    assert rate > 1.8
+    assert errors[-1] < 1e-3
+
+
+def test_applied_force_is_the_integral_of_the_pressure(small):
+    for ac, sol in small.items():
+        assert sol.force == pytest.approx(exact_force(ac), rel=1e-4)   # quadrature accuracy
+
+
+def test_inertia_and_compression_agree_near_a_small_contact(small):
+    ac = 1e-4
+    other = solve(ac, support="compression")
+    z = np.linspace(0, 3 * ac, 31)
+    np.testing.assert_allclose(other.axis_stress(z).sigma_z, small[ac].axis_stress(z).sigma_z,
+                               atol=2e-3)
+
+
+def test_si_results_are_independent_of_modulus_and_size():
+    a = solve_hertz_loading(5e-5, 5e-7, 5e5, 3e9, 0.3)
+    b = solve_hertz_loading(1e-3, 1e-5, 1.0, 1e6, 0.3)
+    for sol, scale in (a, b):
+        assert scale["stress"] * 0 == 0
+    np.testing.assert_allclose(a[0].nodal_stress, b[0].nodal_stress, atol=1e-12)
+    assert a[1]["displacement"] == pytest.approx(5e5 * 5e-5 / 3e9)
+
+
+def test_large_contact_is_flagged():
+    with pytest.warns(ValidityWarning, match="outside Hertz's small-contact validity"):
+        sol = solve(0.3)
+    assert np.isfinite(sol.nodal_stress).all()
+
+
+def test_near_incompressible():
+    with pytest.raises(ParameterError, match="poisson_ratio = 0.49 with element_order = 1"):
+        solve(0.01, nu=0.49, order=1)
+    with pytest.raises(ParameterError, match=r"allowed ν ≤ 0.49 for P2"):
+        solve(0.01, nu=0.499)
+    with pytest.warns(ValidityWarning, match="near-incompressible"):
+        sol = solve(0.01, nu=0.49)
+    ref, _ = huber_max_shear(0.49)
+    value, _ = max_shear(sol, 0.01)
+    assert value == pytest.approx(ref, rel=0.01)
+    z = np.linspace(0.0, 5 * 0.01, 201)
+    # the pressure oscillations of the displacement formulation: 4 % of p0 measured
+    assert np.abs(sol.axis_stress(z).sigma_z - hz.huber_axis_stress(z, 0.01, 1.0, 0.49)[1]).max() < 0.05
+
+
+def test_thin_wall():
+    t = 0.02
+    shallow = solve(0.05 * t, wall=t)
+    solid = solve(0.05 * t)
+    z = np.linspace(0, 0.5 * t, 41)
+    assert np.abs(shallow.axis_stress(z).von_mises() - solid.axis_stress(z).von_mises()).max() < 0.02
+    deep = solve(0.5 * t, wall=t)
+    from powderbreak.fem.stress import largest_tension
+    tension = largest_tension(deep)
+    assert tension.place == "inner wall" and tension.value > 0.5     # shell bending
+
+
+def test_unresolved_or_mismatched_requests_are_refused():
+    sphere = sphere_section((0.05,), None, "half")
+    problem = HertzProblem(sphere, 0.3)
+    with pytest.raises(ParameterError, match="not resolved by this mesh"):
+        problem.solve(1e-3)
+    with pytest.raises(ParameterError, match="needs a quarter section"):
+        HertzProblem(sphere, 0.3, support="compression")
+    with pytest.raises(ParameterError, match="element_order = 3: allowed 1, 2"):
+        HertzProblem(sphere, 0.3, order=3)

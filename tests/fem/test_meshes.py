@@ -1,0 +1,101 @@
+"""Graded sphere sections: tags, geometry, grading, size bounds, meshio round trip."""
+
+import numpy as np
+import pytest
+
+from powderbreak.errors import ParameterError
+from powderbreak.fem.meshes import (MAX_ELEMENTS, pole_element_size, read_mesh, refine_uniformly,
+                                    sphere_section, tag_boundaries, write_mesh)
+
+CASES = [((1e-4,), None, "half"), ((0.05,), None, "quarter"), ((0.3,), None, "half"),
+         ((0.01, 0.05), 0.4, "half"), ((0.002,), 0.02, "quarter")]
+
+
+@pytest.fixture(scope="module", params=CASES, ids=lambda c: f"ac{c[0]}-t{c[1]}-{c[2]}")
+def sphere(request):
+    return sphere_section(*request.param)
+
+
+def test_named_boundaries_are_non_empty(sphere):
+    names = set(sphere.boundary_names())
+    assert {"axis", "outer", "contact"} <= names
+    assert ("equator" in names) == (sphere.section == "quarter")
+    assert ("inner" in names) == sphere.hollow
+    assert all(len(f) > 0 for f in sphere.mesh.boundaries.values())
+
+
+def test_vertices_lie_on_the_circles(sphere):
+    m = sphere.mesh
+    for name, radius in (("outer", 1.0), ("inner", sphere.inner_radius)):
+        if name in m.boundaries:
+            nodes = np.unique(m.facets[:, m.boundaries[name]])
+            np.testing.assert_allclose(np.hypot(*m.p[:, nodes]), radius, atol=1e-14)
+    axis = np.unique(m.facets[:, m.boundaries["axis"]])
+    assert np.all(m.p[0, axis] == 0.0)
+
+
+def test_chord_error_is_small(sphere):
+    # straight-sided triangles: the chord sags h²/(8a) below the circle
+    m = sphere.mesh
+    f = m.facets[:, m.boundaries["outer"]]
+    h = np.hypot(*(m.p[:, f[0]] - m.p[:, f[1]]))
+    assert (h**2 / 8).max() < 1.1e-3
+    pole = f[:, (np.min(m.p[0, f], axis=0) < sphere.contact_radii[0]) & (m.p[1, f[0]] > 0.5)]
+    h_pole = np.hypot(*(m.p[:, pole[0]] - m.p[:, pole[1]]))
+    assert (h_pole**2 / 8).max() < 1e-3 * sphere.contact_radii[0] ** 2
+
+
+def test_grading_resolves_the_contact(sphere):
+    ac = min(sphere.contact_radii)
+    h = pole_element_size(sphere)
+    assert ac / 16 <= h <= ac / 4            # element size about a_c/8 at the contact
+    assert sphere.mesh.t.shape[1] < MAX_ELEMENTS
+
+
+def test_neighbour_size_ratio_is_bounded(sphere):
+    m = sphere.mesh
+    p, t = m.p, m.t
+    h = np.max([np.hypot(*(p[:, t[i]] - p[:, t[j]])) for i, j in ((0, 1), (1, 2), (0, 2))], axis=0)
+    f2t = m.f2t[:, m.f2t[1] >= 0]
+    assert np.max(h[f2t[0]] / h[f2t[1]]) < 3.0
+
+
+def test_thin_wall_has_elements_through_the_thickness():
+    s = sphere_section((0.002,), 0.02, "half")
+    m = s.mesh
+    c = m.p[:, m.t].mean(axis=1)
+    h = np.max([np.hypot(*(m.p[:, m.t[i]] - m.p[:, m.t[j]])) for i, j in ((0, 1), (1, 2), (0, 2))], axis=0)
+    near = np.hypot(c[0], c[1] - 1) < 5 * 0.02
+    assert h[near].max() <= 0.02 / 4 * 1.0001      # four elements through the wall near the load
+    assert h.max() <= 0.02 / 2 * 1.0001            # at least two everywhere
+
+
+def test_meshio_round_trip(tmp_path):
+    s = sphere_section((0.01, 0.05), 0.4, "quarter")
+    back = read_mesh(write_mesh(s, tmp_path / "m.vtu"))
+    np.testing.assert_array_equal(back.mesh.p, s.mesh.p)
+    np.testing.assert_array_equal(back.mesh.t, s.mesh.t)
+    for name, facets in s.mesh.boundaries.items():
+        np.testing.assert_array_equal(np.sort(back.mesh.boundaries[name]), np.sort(facets))
+    assert back.section == "quarter" and back.inner_radius == pytest.approx(0.6)
+    assert back.contact_radii[0] >= 0.05
+
+
+def test_bad_mesh_requests_are_refused(tmp_path):
+    with pytest.raises(ParameterError, match="does not exist"):
+        read_mesh(tmp_path / "none.vtu")
+    with pytest.raises(ParameterError, match=r"contact_radius \(a_c/a\) = 1e-06"):
+        sphere_section((1e-6,))
+    with pytest.raises(ParameterError, match="more than 60000"):
+        sphere_section((0.01,), 0.02, elements_per_contact=200)
+    s = sphere_section((0.05,))          # a half section has no equator to tag
+    with pytest.raises(RuntimeError, match=r"\['equator'\] are empty"):
+        tag_boundaries(s.mesh, 0.0, "quarter", 0.05)
+
+
+def test_uniform_refinement_keeps_geometry_and_tags():
+    s = sphere_section((0.3,), 0.4, "quarter", elements_per_contact=1, max_size=0.4, wall_elements=2)
+    r = refine_uniformly(s, 2)
+    assert r.mesh.t.shape[1] == 16 * s.mesh.t.shape[1]
+    nodes = np.unique(r.mesh.facets[:, r.mesh.boundaries["inner"]])
+    np.testing.assert_allclose(np.hypot(*r.mesh.p[:, nodes]), 0.6, atol=1e-14)
