@@ -41,6 +41,7 @@ def test_run_default_output_folder(tmp_path, monkeypatch, capsys):
     assert main(["run", "critical_energy", "--quiet"]) == 0
     summary = json.loads((tmp_path / "reports" / "critical_energy" / "summary.json").read_text())
     assert [s["name"] for s in summary["stages_run"]] == ["hertz"]
+    assert "stress_depth" in [s["name"] for s in summary["stages_skipped"]]
     e = summary["results"]["hertz"]["critical_energy_pair"]
     assert e["unit"] == "J" and e["value"] == pytest.approx(3.373e-22, rel=1e-3)
     assert summary["versions"]["numpy"]
@@ -55,7 +56,7 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     s = json.loads((out / "summary.json").read_text())
     assert s["scene"] == "infant_formula"
     assert [x["name"] for x in s["stages_run"]] == ["flow", "drift", "wall_impact", "hertz",
-                                                    "energy_regime"]
+                                                    "energy_regime", "stress_depth"]
     assert all(c["passed"] for c in s["checks"]) and len(s["checks"]) >= 6
     r = s["results"]
     assert r["flow"]["reynolds_number"]["value"] == pytest.approx(1.989e4, rel=1e-3)
@@ -67,7 +68,9 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     html = (out / "report.html").read_text()
     for fig in s["figures"]:
         assert (out / fig).stat().st_size > 1000 and f'src="{fig}"' in html
-    assert len(s["figures"]) == 8
+    assert len(s["figures"]) == 9
+    # the depth check answers the report's §5.2 for the scene's particles
+    assert any("inside the safe side" in n for n in s["notes"]["stress_depth"])
     for csv in s["tables"].values():
         assert (out / csv).read_text().count("\n") >= 2
     assert (out / "report.md").read_text().startswith("# powderbreak report: infant_formula")
@@ -76,3 +79,22 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     s2 = json.loads((out / "summary.json").read_text())
     assert all(x["cached"] for x in s2["stages_run"])
     assert s2["results"] == s["results"]
+
+
+def test_mesh_command_writes_a_mesh_a_scene_can_use(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["mesh", "--contact-radius", "0.02", "--section", "half"]) == 0
+    written = tmp_path / "meshes" / "solid_half_ac0.02.vtu"
+    assert written.is_file() and "unknowns" not in capsys.readouterr().err
+    scene = tmp_path / "s.toml"
+    scene.write_text('outputs = ["fem_stress"]\nfigures = false\n[fem_stress]\n'
+                     'contact_radius = 0.02\nwall_thickness_ratios = [0.4]\n'
+                     'mesh_file = "solid_half_ac0.02.vtu"\nwrite_vtu = false\n')
+    assert main(["run", str(scene), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    from powderbreak.fem.meshes import read_mesh
+    n_read = read_mesh(written).mesh.t.shape[1]
+    assert summary["results"]["fem_stress"]["solid_unknowns"]["value"] > 0
+    assert n_read > 0
+    assert main(["mesh", "--contact-radius", "0.02", "--wall", "1.5"]) == 2
+    assert "wall_thickness (t/a) = 1.5" in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""The ``powderbreak`` command line: ``run``, ``plan``, ``check`` and ``scenes``.
+"""The ``powderbreak`` command line: ``run``, ``plan``, ``check``, ``scenes`` and ``mesh``.
 
 ``main(argv=None) -> int`` never raises on bad input: it prints a one-paragraph message to
 stderr and returns a non-zero exit code (2 for bad input, 1 for a failed run).
@@ -10,9 +10,9 @@ import argparse
 import sys
 
 from ..errors import PowderbreakError
-from . import check, plan, run, scenes
+from . import check, mesh, plan, run, scenes
 
-COMMANDS = {"run": run, "plan": plan, "check": check, "scenes": scenes}
+COMMANDS = {"run": run, "plan": plan, "check": check, "scenes": scenes, "mesh": mesh}
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,28 @@
+"""The built-in scene solid_sphere_check end to end: checks pass, VTU fields for ParaView."""
+
+import json
+
+import meshio
+import numpy as np
+import pytest
+
+from powderbreak.cli import main
+
+
+@pytest.mark.slow
+def test_solid_sphere_check_scene(tmp_path):
+    out = tmp_path / "ssc"
+    assert main(["run", "solid_sphere_check", "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert [x["name"] for x in s["stages_run"]] == ["stress_depth", "fem_stress"]
+    assert all(c["passed"] for c in s["checks"]) and len(s["checks"]) >= 5
+    assert sorted(s["files"]) == ["fem_hollow_t0.02.vtu", "fem_hollow_t0.1.vtu",
+                                  "fem_hollow_t0.4.vtu", "fem_solid.vtu"]
+    vtu = meshio.read(out / "fem_solid.vtu")
+    for name in ("displacement", "sigma_r", "sigma_z", "sigma_theta", "tau_rz", "von_mises",
+                 "max_shear", "max_principal"):
+        assert np.isfinite(vtu.point_data[name]).all()
+    assert vtu.point_data["von_mises"].max() == pytest.approx(0.62, rel=0.05)
+    r = s["results"]["fem_stress"]
+    assert r["hollow_t0.02_max_tension"]["description"].endswith("inner wall")
+    assert {"fem_axis_stress.png", "fem_von_mises_maps.png", "stress_depth.png"} <= set(s["figures"])
