@@ -28,6 +28,7 @@ def test_readme_scene_is_valid():
     scene = parse_scene(toml)
     assert scene.name == "fast_conveying"
     assert plan_scene(scene).order == ("flow", "drift", "wall_impact", "hertz", "energy_regime")
+    assert "stress_depth" in plan_scene(scene).skipped
 
 
 def test_readme_python_snippet_runs():
@@ -36,3 +37,5 @@ def test_readme_python_snippet_runs():
     exec(compile(code, "README.md", "exec"), namespace)
     e = namespace["hertz"].critical_energy(50e-6, 50e-6, namespace["p"].material)
     assert float(e) == pytest.approx(3.37e-22, rel=2e-3)
+    sol, scale = namespace["sol"], namespace["scale"]
+    assert sol.force == pytest.approx(2 / 3 * 3.141592653589793 * 0.01**2, rel=1e-3)

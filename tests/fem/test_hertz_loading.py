@@ -97,6 +97,16 @@ def test_si_results_are_independent_of_modulus_and_size():
     assert a[1]["displacement"] == pytest.approx(5e5 * 5e-5 / 3e9)
 
 
+def test_load_case_from_the_pair_and_force():
+    from powderbreak.fem.hertz_loading import hertz_load_case
+    from powderbreak.parameters import Material
+    mat = Material(3e9, 0.3, 5e5, 300.0)
+    ac, p0 = hertz_load_case(5e-5, 5e-5, 1e-3, mat)
+    assert exact_force(ac, p0) == pytest.approx(1e-3, rel=1e-12)     # (5.2) round trip
+    sol, scale = solve_hertz_loading(5e-5, ac, p0, mat.young_modulus, mat.poisson_ratio)
+    assert sol.force * scale["stress"] * scale["length"] ** 2 == pytest.approx(1e-3, rel=1e-4)
+
+
 def test_large_contact_is_flagged():
     with pytest.warns(ValidityWarning, match="outside Hertz's small-contact validity"):
         sol = solve(0.3)

@@ -19,6 +19,7 @@ import numpy as np
 
 from .._validate import check_choice, check_positive, check_real
 from ..errors import ParameterError, ValidityWarning
+from .. import hertz as hz
 from ..hertz import AxisymmetricStress
 from . import forms
 from .linsolve import factorize
@@ -186,6 +187,15 @@ class ElasticSolution:
 def exact_force(contact_radius, peak_pressure=1.0):
     """P = (2/3) π a_c² p0, the integral of the Hertz pressure (5.2)."""
     return 2.0 / 3.0 * np.pi * contact_radius**2 * peak_pressure
+
+
+def hertz_load_case(radius_1, radius_2, force, material_1, material_2=None):
+    """(a_c (m), p0 (Pa)) of two spheres of radii (m) pressed together by ``force`` (N):
+    Hertz's (5.4) and (5.2) with the pair's a* and E*; feeds :func:`solve_hertz_loading`."""
+    a_star = hz.effective_radius(radius_1, radius_2)
+    e_star = hz.effective_modulus_from_pair(material_1, material_2)
+    ac = float(hz.contact_radius(check_positive("force", force), a_star, e_star))
+    return ac, float(hz.peak_pressure(force, ac))
 
 
 def solve_hertz_loading(outer_radius, contact_radius, peak_pressure, young_modulus,

@@ -1,7 +1,10 @@
 """Sparse symmetric positive definite solves: factor once, solve many load cases.
 
-Backends, best first where installed: CHOLMOD (scikit-sparse), PARDISO (pypardiso), and
-SuperLU (scipy, always there) with a symmetric minimum-degree ordering.
+Backends: SuperLU (scipy, always there) with the symmetric minimum-degree ordering
+MMD_AT_PLUS_A, and, where installed, PARDISO (pypardiso) and CHOLMOD (scikit-sparse).
+``solver="auto"`` takes SuperLU: measured here (reports/benchmarks/fem_hertz.md) it factors a
+10k-unknown P2 stiffness in 40 ms and a 34k one in 0.26 s, where PARDISO needs 0.28 s and
+0.36 s (its thread start-up dominates at these sizes); the others are there to be chosen.
 """
 
 from __future__ import annotations
@@ -36,28 +39,30 @@ def cholmod(matrix):
 def pardiso(matrix):
     """Intel PARDISO through pypardiso (optional dependency)."""
     import pypardiso
-    solver = pypardiso.PyPardisoSolver()
-    solver.set_matrix_type(2)   # real symmetric positive definite
-    a = sp.csr_matrix(matrix)
+    solver = pypardiso.PyPardisoSolver(mtype=2)   # real symmetric positive definite
+    # PARDISO's symmetric types read the upper triangle only (and crash on a full matrix).
+    a = sp.triu(sp.csr_matrix(matrix), format="csr")
+    a.sort_indices()
+    solver.factorize(a)
 
     def solve(b):
-        return pypardiso.spsolve(a, b, solver=solver)
+        return solver.solve(a, np.asarray(b, dtype=float))
     return solve
 
 
 def available_solvers() -> tuple[str, ...]:
-    """Backends importable here, best first."""
-    found = []
-    for name, module in (("cholmod", "sksparse.cholmod"), ("pardiso", "pypardiso")):
+    """Backends importable here, the default first."""
+    found = ["superlu"]
+    for name, module in (("pardiso", "pypardiso"), ("cholmod", "sksparse.cholmod")):
         try:
             __import__(module)
             found.append(name)
         except ImportError:
             pass
-    return (*found, "superlu")
+    return tuple(found)
 
 
 def factorize(matrix, solver: str = "auto"):
-    """A function b ↦ A⁻¹b for the SPD matrix A; ``solver="auto"`` takes the best available."""
-    name = available_solvers()[0] if solver == "auto" else solver
+    """(b ↦ A⁻¹b, backend name) for the SPD matrix A; ``solver="auto"`` takes SuperLU."""
+    name = "superlu" if solver == "auto" else solver
     return FACTORIZERS[name](matrix), name

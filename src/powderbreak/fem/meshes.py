@@ -206,7 +206,7 @@ def sphere_section(contact_radii, wall_thickness=None, section="half", *,
                                                        lower=0.0, upper=1.0)
     inner = 0.0 if wall_thickness is None else 1.0 - t
     check_positive("elements_per_contact", elements_per_contact)
-    check_real("growth", growth, lower=0.0, upper=1.0)
+    check_real("growth", growth, lower=0.0, upper=1.0, upper_open=False)
     if wall_thickness is not None and wall_elements < 2:
         raise ParameterError(f"wall_elements = {wall_elements!r}: allowed 2 or more")
     wall_size = t / wall_elements if wall_thickness is not None else np.inf
