@@ -106,24 +106,59 @@ def critical_energy_from_effective(eff_radius, eff_modulus, failure_stress):
     return np.pi**5 / 60.0 * np.asarray(eff_radius, float) ** 3 * failure_stress**5 / eff_modulus**4
 
 
-def critical_energy(radius_1, radius_2, material_1: Material, material_2: Material | None = None):
-    """Energy (J) at which the peak Hertz pressure of a collision reaches σ_f, (5.8).
+#: Critical-energy corrections by method: name → "module:function" returning C for
+#: (wall_thickness t/a, strength σ_f/E*, criterion, poisson, radius_ratio). Loaded only when
+#: asked for, so the core never imports the finite-element part.
+CORRECTION_PROVIDERS = {"fem": "powderbreak.fem.correction:correction"}
+CRITICAL_ENERGY_METHODS = ("hertz", *CORRECTION_PROVIDERS)
+FAILURE_CRITERIA = ("pressure", "von_mises", "tension")
+
+
+def _provider(method):
+    import importlib
+    module, _, name = CORRECTION_PROVIDERS[method].partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def critical_energy(radius_1, radius_2, material_1: Material, material_2: Material | None = None,
+                    structure=None, method: str = "hertz", criterion: str = "pressure"):
+    """Energy (J) at which a collision first meets the failure criterion of particle 1.
 
     Parameters
     ----------
     radius_1, radius_2 : particle radii (m), broadcastable arrays; ``radius_2 = inf`` for a
-        flat wall.
+        flat wall (``method="hertz"`` only).
     material_1 : material of particle 1, whose contact yield stress σ_f is the failure
-        criterion (the energy that breaks particle 1).
+        stress (the energy that breaks particle 1).
     material_2 : material of the second body; defaults to ``material_1``.
-
-    Returns
-    -------
-    E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴, vectorised and symmetric in the radii.
+    structure : :class:`~powderbreak.parameters.ParticleStructure` of the particles (solid
+        when ``None``); used by ``method="fem"``.
+    method : "hertz" — E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴ (5.8), vectorised and symmetric in the
+        radii; "fem" — E_r times the finite-element correction C(t/a, σ_f/E*, criterion) of
+        :mod:`powderbreak.fem.correction` (equal pairs; an error outside its table).
+    criterion : "pressure" (peak contact pressure = σ_f, the report's), "von_mises" (von Mises
+        = σ_f) or "tension" (largest principal tension = σ_f); "fem" only, "hertz" is
+        "pressure" by construction.
     """
+    from ._validate import check_choice
+    check_choice("method", method, CRITICAL_ENERGY_METHODS)
+    check_choice("criterion", criterion, FAILURE_CRITERIA)
     a_star = effective_radius(radius_1, radius_2)
     e_star = effective_modulus_from_pair(material_1, material_2)
-    return critical_energy_from_effective(a_star, e_star, material_1.contact_yield_stress)
+    base = critical_energy_from_effective(a_star, e_star, material_1.contact_yield_stress)
+    if method == "hertz":
+        if criterion != "pressure":
+            from .errors import ParameterError
+            raise ParameterError(f"criterion = {criterion!r} needs method = 'fem'; the Hertz "
+                                 "energy (5.8) is defined by the peak pressure")
+        return base
+    wall = 1.0 if structure is None or structure.kind == "solid" else structure.wall_thickness_ratio
+    ratio = np.asarray(radius_1, float) / np.asarray(radius_2, float)
+    provider = _provider(method)
+    strength = material_1.contact_yield_stress / float(e_star)
+    corr = np.vectorize(lambda q: provider(wall, strength, criterion, material_1.poisson_ratio, q),
+                        otypes=[float])(ratio)
+    return base * corr
 
 
 def yield_velocity(radius_1, radius_2, material_1: Material, material_2: Material | None = None):

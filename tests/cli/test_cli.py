@@ -56,7 +56,8 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     s = json.loads((out / "summary.json").read_text())
     assert s["scene"] == "infant_formula"
     assert [x["name"] for x in s["stages_run"]] == ["flow", "drift", "wall_impact", "hertz",
-                                                    "energy_regime", "stress_depth"]
+                                                    "energy_regime", "stress_depth",
+                                                    "corrected_energy"]
     assert all(c["passed"] for c in s["checks"]) and len(s["checks"]) >= 6
     r = s["results"]
     assert r["flow"]["reynolds_number"]["value"] == pytest.approx(1.989e4, rel=1e-3)
@@ -68,7 +69,11 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     html = (out / "report.html").read_text()
     for fig in s["figures"]:
         assert (out / fig).stat().st_size > 1000 and f'src="{fig}"' in html
-    assert len(s["figures"]) == 9
+    assert len(s["figures"]) == 12
+    # the corrected critical energy of Table 3's hollow particles is close to the solid one
+    c = r["corrected_energy"]
+    assert c["correction_pressure"]["value"] / c["correction_pressure_solid"]["value"] == \
+        pytest.approx(1.0, abs=0.01)
     # the depth check answers the report's §5.2 for the scene's particles
     assert any("inside the safe side" in n for n in s["notes"]["stress_depth"])
     for csv in s["tables"].values():

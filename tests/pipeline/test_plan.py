@@ -43,7 +43,10 @@ def test_unknown_output_and_cycle():
 def test_builtin_plans():
     assert plan_scene(load_scene("critical_energy")).order == ("hertz",)
     full = plan_scene(load_scene("infant_formula")).order
-    assert full == ("flow", "drift", "wall_impact", "hertz", "energy_regime", "stress_depth")
+    assert full == ("flow", "drift", "wall_impact", "hertz", "energy_regime", "stress_depth",
+                    "corrected_energy")
+    assert plan_scene(load_scene("hollow_particles")).order == ("hertz", "stress_depth",
+                                                               "corrected_energy")
     assert plan_scene(load_scene("solid_sphere_check")).order == ("stress_depth", "fem_stress")
     assert plan_scene(parse_scene('outputs = ["energy_ratio"]')).order == \
         ("flow", "drift", "hertz", "energy_regime")

@@ -26,3 +26,15 @@ def test_solid_sphere_check_scene(tmp_path):
     r = s["results"]["fem_stress"]
     assert r["hollow_t0.02_max_tension"]["description"].endswith("inner wall")
     assert {"fem_axis_stress.png", "fem_von_mises_maps.png", "stress_depth.png"} <= set(s["figures"])
+
+
+@pytest.mark.slow
+def test_hollow_particles_scene(tmp_path):
+    out = tmp_path / "hp"
+    assert main(["run", "hollow_particles", "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert [x["name"] for x in s["stages_run"]] == ["hertz", "stress_depth", "corrected_energy"]
+    assert all(c["passed"] for c in s["checks"])
+    notes = " ".join(s["notes"]["corrected_energy"])
+    assert "close to 1" in notes and "t/a = 0.02" in notes
+    assert {"contact_force.png", "contact_pressure.png", "correction_map.png"} <= set(s["figures"])

@@ -125,7 +125,9 @@ class ContactProblem:
             R2 = self.body2.radius
             B2, z2 = self.body2.trace_matrix(self.r / R2, rc / R2 * 1.05)
             self.B2 = B2
-            self.X2 = self._solve_block(self.body2, B2) * R2      # lengths back in units of a
+            # body 2 is meshed in its own units (radius R2 a, modulus E2): a force λ (units
+            # E1 a²) is λ/(E2 R2²) there, and its displacement times R2 is in units of a
+            self.X2 = self._solve_block(self.body2, B2) / R2
             self.h = self.h + R2 * (1.0 - z2)
             self.S = self.S + B2 @ self.X2
         self.S = 0.5 * (self.S + self.S.T)

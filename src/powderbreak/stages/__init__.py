@@ -6,6 +6,6 @@ from ..registry import Registry
 
 STAGES: Registry[Stage] = Registry("stage")
 
-from . import flow, drift, wall_impact, hertz, energy_regime, stress_depth, fem_stress  # noqa: E402,F401
+from . import flow, drift, wall_impact, hertz, energy_regime, stress_depth, fem_stress, corrected_energy  # noqa: E402,F401
 
 __all__ = ["STAGES"]

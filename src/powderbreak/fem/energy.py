@@ -1,0 +1,144 @@
+r"""Failure along a computed load curve and the energy it takes (MODEL.md §7).
+
+A contact problem is solved at a ladder of approaches z; along the curve each failure measure
+m(z) rises monotonically: (i) ``pressure`` — the peak contact pressure (the report's σ_f);
+(ii) ``von_mises`` — the largest von Mises stress; (iii) ``tension`` — the largest principal
+tension. The failure approach z_f solves m(z_f) = threshold (log–log interpolation between
+steps, refined by extra solves inside the bracket), and the energy to failure is
+
+    E_c = ∫0^{z_f} P dz
+
+integrated exactly on power-law pieces P ∝ z^α between steps (exact for Hertz's z^{3/2}).
+The correction C = E_c / E_r(5.8) compares it with Hertz for the same pair and stress.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..hertz import AxisymmetricStress
+
+CRITERIA = ("pressure", "von_mises", "tension")
+
+
+@dataclass(frozen=True)
+class LoadCurve:
+    """Per load step: approach, force, contact radius, peak pressure, and the largest von
+    Mises stress and principal tension (nan where not computed); nondimensional."""
+
+    approach: np.ndarray
+    force: np.ndarray
+    contact_radius: np.ndarray
+    peak_pressure: np.ndarray
+    von_mises: np.ndarray
+    tension: np.ndarray
+    iterations: np.ndarray
+
+    def measure(self, criterion) -> np.ndarray:
+        if criterion not in CRITERIA:
+            raise ParameterError(f"criterion = {criterion!r}: allowed {', '.join(CRITERIA)}")
+        return {"pressure": self.peak_pressure, "von_mises": self.von_mises,
+                "tension": self.tension}[criterion]
+
+
+def _field_maxima(problem, state):
+    """Largest von Mises and principal tension over the bodies at one load step."""
+    vm, s1 = 0.0, -np.inf
+    for body in (1, 2) if problem.body2 is not None else (1,):
+        sol = problem.stress(state, body)
+        sr, sz, st, trz = sol.nodal_stress
+        s = AxisymmetricStress(sr, st, sz, trz)
+        vm = max(vm, float(s.von_mises().max()))
+        s1 = max(s1, float(s.principal()[:, 0].max()))
+    return vm, s1
+
+
+def load_curve(problem, approaches, fields=True) -> LoadCurve:
+    """Solve the contact at each approach (ascending), warm-starting the active set."""
+    z = np.sort(np.asarray(approaches, float))
+    rows, active = [], None
+    for zk in z:
+        st = problem.solve(zk, active)
+        active = problem._state["active"]
+        vm, s1 = _field_maxima(problem, st) if fields else (np.nan, np.nan)
+        rows.append((st.force, st.contact_radius, st.peak_pressure, vm, s1, st.iterations))
+    f, ac, p0, vm, s1, it = map(np.array, zip(*rows))
+    return LoadCurve(z, f, ac, p0, vm, s1, it)
+
+
+def _merge(a: LoadCurve, b: LoadCurve) -> LoadCurve:
+    cat = {k: np.concatenate([getattr(a, k), getattr(b, k)]) for k in LoadCurve.__dataclass_fields__}
+    order = np.argsort(cat["approach"])
+    return LoadCurve(**{k: v[order] for k, v in cat.items()})
+
+
+def crossing(z, m, threshold) -> float:
+    """First z where m(z) reaches ``threshold``, by log–log interpolation; nan if never.
+    Steps where m was not computed (nan) are skipped."""
+    ok = np.isfinite(m)
+    z, m = np.asarray(z)[ok], np.asarray(m)[ok]
+    above = np.nonzero(m >= threshold)[0]
+    if above.size == 0:
+        return float("nan")
+    k = above[0]
+    if k == 0:
+        raise ParameterError(f"threshold {threshold:g} is already exceeded at the smallest "
+                             f"approach z/a = {z[0]:g}; start the load ladder lower")
+    x0, x1, y0, y1 = np.log(z[k - 1]), np.log(z[k]), np.log(m[k - 1]), np.log(m[k])
+    return float(np.exp(x0 + (np.log(threshold) - y0) / (y1 - y0) * (x1 - x0)))
+
+
+def energy_to(z, force, z_f) -> float:
+    """∫0^{z_f} P dz on power-law pieces through the load steps (P(0) = 0)."""
+    z, force = np.asarray(z, float), np.asarray(force, float)
+    keep = z <= z_f
+    zs, ps = z[keep], force[keep]
+    k = int(keep.sum())
+    if k < 2:
+        raise ParameterError("need two load steps below the failure approach")
+    if z_f > zs[-1]:
+        # extend with the power law of the bracketing interval
+        alpha = np.log(force[k] / force[k - 1]) / np.log(z[k] / z[k - 1])
+        zs = np.append(zs, z_f)
+        ps = np.append(ps, ps[-1] * (z_f / zs[-2]) ** alpha)
+    alpha = np.log(ps[1:] / ps[:-1]) / np.log(zs[1:] / zs[:-1])
+    pieces = ps[:-1] * zs[:-1] / (alpha + 1) * ((zs[1:] / zs[:-1]) ** (alpha + 1) - 1)
+    first = ps[0] * zs[0] / (alpha[0] + 1)        # from 0 to the first step, same power law
+    return float(first + pieces.sum())
+
+
+@dataclass(frozen=True)
+class Failure:
+    """Where a criterion is first met on a load curve: z_f, P_f, E_c (nondimensional)."""
+
+    criterion: str
+    threshold: float
+    approach: float
+    force: float
+    energy: float
+    contact_radius: float
+
+
+def failure(problem, curve: LoadCurve, criterion, threshold, refine=2, points=4):
+    """Failure on ``curve`` for ``criterion`` at ``threshold``; ``refine`` rounds of extra
+    solves inside the bracket sharpen z_f. Returns (Failure, the refined curve)."""
+    fields = criterion != "pressure" or bool(np.isfinite(curve.von_mises).any())
+    for _ in range(refine):
+        z_f = crossing(curve.approach, curve.measure(criterion), threshold)
+        if np.isnan(z_f):
+            break
+        z_ok = curve.approach[np.isfinite(curve.measure(criterion))]
+        k = np.searchsorted(z_ok, z_f)
+        lo, hi = z_ok[k - 1], z_ok[k]
+        extra = np.geomspace(lo, hi, points + 2)[1:-1]
+        curve = _merge(curve, load_curve(problem, extra, fields=fields))
+    z_f = crossing(curve.approach, curve.measure(criterion), threshold)
+    if np.isnan(z_f):
+        return None, curve
+    force = float(np.exp(np.interp(np.log(z_f), np.log(curve.approach), np.log(curve.force))))
+    ac = float(np.interp(z_f, curve.approach, curve.contact_radius))
+    return Failure(criterion, threshold, z_f, force, energy_to(curve.approach, curve.force, z_f),
+                   ac), curve

@@ -1,0 +1,168 @@
+"""Stage ``corrected_energy``: the finite-element corrected critical energy of hollow
+particles against Hertz's (5.8), from frictionless contact solves (MODEL.md §7)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import hertz as hz
+from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from . import STAGES
+
+
+@dataclass(frozen=True)
+class CorrectedEnergyOptions:
+    criterion: str = option("pressure", choices=hz.FAILURE_CRITERIA,
+                            doc="failure criterion reported for the scene's particles")
+    element_order: int = option(2, choices=(1, 2))
+    profile_contact_radius: float = option(0.01, lower=1e-4, upper=0.1,
+                                           doc="a_c/a of the pressure-profile figure")
+
+
+def _deviation_limit(table, wall, criterion, tolerance=0.05):
+    """Smallest σ_f/E* where C departs from the solid sphere's by more than ``tolerance``."""
+    i, solid = table.walls.index(wall), table.walls.index(1.0)
+    c, ref = np.asarray(table.values[criterion])[i], np.asarray(table.values[criterion])[solid]
+    off = np.nonzero(np.isfinite(c) & (np.abs(c / ref - 1) > tolerance))[0]
+    return float(table.strengths[off[0]]) if off.size else float("nan")
+
+
+def run(ctx) -> StageResult:
+    from ..fem.contact import sphere_on_plane
+    from ..fem.correction import correction_table
+    o, p = ctx.options, ctx.params
+    mat = p.material
+    table = correction_table(mat.poisson_ratio, order=o.element_order, progress=ctx.progress)
+    e_star = float(hz.effective_modulus_from_pair(mat))
+    s = mat.contact_yield_stress / e_star
+    wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
+    res = StageResult(outputs={"corrected_energy": table})
+    q = res.quantities
+    q["strength_ratio"] = Quantity(s, "–", "σ_f/E* of an equal pair of the scene's particles")
+    in_range = table.strengths[0] <= s <= table.strengths[-1]
+    for crit in ("pressure", "von_mises"):
+        if in_range and table.walls[0] <= wall:
+            c = table.correction(wall, s, crit)
+            c_solid = table.correction(1.0, s, crit)
+            q[f"correction_{crit}"] = Quantity(c, "–", f"C = E_c/E_r(5.8), criterion {crit}, "
+                                               f"t/a = {wall:g}")
+            q[f"correction_{crit}_solid"] = Quantity(c_solid, "–", f"same for a solid sphere")
+    if in_range:
+        c_rel = q["correction_pressure"].value / q["correction_pressure_solid"].value
+        res.notes.append(
+            f"For the scene's particles (t/a = {wall:g}, σ_f/E* = {s:.3g}, a_c/a ≈ "
+            f"{np.pi * s / 4:.2g} at p0 = σ_f) the corrected critical energy is {c_rel:.4f} × "
+            f"the solid sphere's, i.e. {100 * (c_rel - 1):+.2f} %: close to 1, as the depth "
+            f"check predicts. The solid sphere's own C = "
+            f"{q['correction_pressure_solid'].value:.4f} measures the discretisation of the FE "
+            "energy against (5.8).")
+    else:
+        res.notes.append(f"σ_f/E* = {s:.3g} lies outside the correction table "
+                         f"[{table.strengths[0]:.2g}, {table.strengths[-1]:.2g}]: no correction.")
+    for t in table.walls[:-1]:
+        lim = _deviation_limit(table, t, "pressure")
+        q[f"deviation_limit_t{t:g}"] = Quantity(lim, "σ_f/E*", f"σ_f/E* beyond which C (t/a = "
+                                                f"{t:g}) departs from the solid's by 5 %")
+        if np.isfinite(lim) and lim <= table.strengths[0]:
+            res.notes.append(f"t/a = {t:g}: the correction exceeds 5 % already at the table's "
+                             f"smallest σ_f/E* = {lim:.2g} (a_c/a = {np.pi * lim / 4:.2g}): for "
+                             "so thin a wall the solid-sphere energy does not hold.")
+        elif np.isfinite(lim):
+            res.notes.append(f"t/a = {t:g}: the correction exceeds 5 % for σ_f/E* ≥ {lim:.2g} "
+                             f"(a_c/a ≥ {np.pi * lim / 4:.2g} at failure).")
+        else:
+            res.notes.append(f"t/a = {t:g}: within 5 % of the solid sphere over the whole table "
+                             f"(σ_f/E* ≤ {table.strengths[-1]:.2g}).")
+    # Oracle: the solid sphere reproduces (5.8), C = 1, within 2 % at small σ_f/E*.
+    solid = np.asarray(table.values["pressure"])[table.walls.index(1.0)]
+    res.checks.append(Check("solid sphere: E_c = E_r(5.8), σ_f/E* ≤ 1e-3", float(np.nanmax(
+        np.abs(solid[np.asarray(table.strengths) <= 1e-3] - 1))), 0.02))
+    curve = table.curves[1.0]
+    zf = curve["approach"]
+    ph = hz.contact_force(zf, 1.0, 1 / (1 - mat.poisson_ratio**2))
+    small = curve["contact_radius"] < 0.02
+    res.checks.append(Check("solid sphere on a plane: P(z) = Hertz (5.3), a_c/a < 0.02",
+                            float(np.max(np.abs(curve["force"][small] / ph[small] - 1))), 0.01))
+    rows = {"wall_thickness": [], "strength_ratio": []}
+    for crit in table.values:
+        rows[f"C_{crit}"] = []
+    for i, t in enumerate(table.walls):
+        for j, sj in enumerate(table.strengths):
+            rows["wall_thickness"].append(t)
+            rows["strength_ratio"].append(sj)
+            for crit, v in table.values.items():
+                rows[f"C_{crit}"].append(float(np.asarray(v)[i, j]))
+    res.tables["correction"] = Table(rows, {}, "C = E_c/E_r(5.8) for equal pairs; t/a = 1 is "
+                                     "the solid sphere; nan: criterion not reached")
+    # pressure profiles for the figure: solid and the scene's wall at one a_c
+    ac = o.profile_contact_radius
+    profiles = []
+    for t in (None, None if wall >= 1.0 else wall):
+        if profiles and t is None:
+            continue
+        cp = sphere_on_plane((ac,), t, mat.poisson_ratio, o.element_order)
+        st = cp.solve(ac**2)
+        profiles.append((t, st))
+    res.extras["profiles"] = profiles
+    res.notes.append("The tension criterion reads the largest recovered principal stress, "
+                     "which at the contact edge depends on where the edge falls between nodes: "
+                     "its C carries errors of tens of per cent (five times those in stress).")
+    return res
+
+
+def figures(result, ctx):
+    from ._plot import figure
+    table = result.outputs["corrected_energy"]
+    nu = ctx.params.material.poisson_ratio
+    e_prime = 1 / (1 - nu**2)
+    fig, ax = figure()
+    for t, c in table.curves.items():
+        ax.loglog(c["approach"], c["force"], label="solid" if t >= 1 else f"t/a = {t:g}")
+    z = table.curves[1.0]["approach"]
+    ax.loglog(z, hz.contact_force(z, 1.0, e_prime), "k--", label="Hertz (5.3)")
+    ax.set_xlabel("approach z/a (sphere on a rigid plane)")
+    ax.set_ylabel("force P/(E a²)")
+    ax.legend(fontsize=7)
+    specs = [FigureSpec("contact_force", "Contact force against approach, finite elements "
+                        "for the solid and the hollow spheres, beside Hertz.", fig)]
+    fig2, ax2 = figure()
+    for t, st in result.extras["profiles"]:
+        ach = float(hz.contact_radius(st.force, 1.0, e_prime))
+        p0h = float(hz.peak_pressure(st.force, ach))
+        ax2.plot(st.radii / ach, st.pressure / p0h, "o-", ms=3,
+                 label="solid" if t is None else f"t/a = {t:g}")
+    x = np.linspace(0, 1, 200)
+    ax2.plot(x, np.sqrt(1 - x**2), "k--", label="Hertz (5.1)")
+    ax2.set_xlim(0, 1.5)
+    ax2.set_xlabel("r / a_c(Hertz, same force)")
+    ax2.set_ylabel("p / p0(Hertz)")
+    ax2.legend(fontsize=8)
+    specs.append(FigureSpec("contact_pressure", "Contact pressure recovered from the contact "
+                            "forces, against Hertz's profile at the same force.", fig2))
+    fig3, axes = figure(ncols=2, width=5.0)
+    for ax3, crit in zip(axes, ("pressure", "von_mises")):
+        v = np.asarray(table.values[crit])
+        solid = v[table.walls.index(1.0)]
+        rel = v / solid
+        img = ax3.pcolormesh(table.strengths, table.walls, rel, shading="nearest", cmap="magma")
+        ax3.contour(table.strengths, table.walls, np.abs(rel - 1), levels=[0.05], colors="w")
+        ax3.set_xscale("log")
+        ax3.set_yscale("log")
+        ax3.set_xlabel("σ_f / E*")
+        ax3.set_ylabel("t/a (1: solid)")
+        ax3.set_title(f"criterion {crit}", fontsize=9)
+        fig3.colorbar(img, ax=ax3, label="C / C(solid)")
+    specs.append(FigureSpec("correction_map", "Corrected critical energy relative to the solid "
+                            "sphere over wall thickness and strength; white: the 5 % contour.",
+                            fig3))
+    return specs
+
+
+STAGES.register("corrected_energy", Stage(
+    name="corrected_energy", description="corrected critical energy of hollow particles",
+    run=run, figures=figures, provides=("corrected_energy",), options=CorrectedEnergyOptions,
+    references=("Hüeber & Wohlmuth, Comput. Methods Appl. Mech. Eng. 194 (2005) 3147 "
+                "(primal–dual active set for contact)",
+                "Johnson, Contact Mechanics (1985), §4.2 (Hertz), §11.3 (impact)")))

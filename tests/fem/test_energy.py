@@ -1,0 +1,89 @@
+"""Failure on the load curve, the energy to failure, and the correction table."""
+
+import numpy as np
+import pytest
+
+from powderbreak import hertz as hz
+from powderbreak.errors import ParameterError
+from powderbreak.fem.contact import sphere_on_plane
+from powderbreak.fem.correction import build_table
+from powderbreak.fem.energy import crossing, energy_to, failure, load_curve
+
+NU = 0.3
+E_PLANE = 1 / (1 - NU**2)
+
+
+def test_energy_and_crossing_are_exact_on_power_laws():
+    z = np.geomspace(1e-6, 1e-3, 7)
+    P = 3.0 * z**1.5
+    assert energy_to(z, P, 4e-4) == pytest.approx(3.0 / 2.5 * 4e-4**2.5, rel=1e-12)
+    assert crossing(z, 2 * np.sqrt(z), 2 * np.sqrt(2e-4)) == pytest.approx(2e-4, rel=1e-12)
+    assert np.isnan(crossing(z, np.sqrt(z), 1.0))
+    with pytest.raises(ParameterError, match="already exceeded"):
+        crossing(z, np.sqrt(z), 1e-6)
+
+
+@pytest.fixture(scope="module")
+def solid_failure():
+    s = 1e-3                                          # σ_f/E* (plane)
+    ac = np.pi * s / 2
+    problem = sphere_on_plane(tuple(np.geomspace(0.3 * ac, 1.3 * ac, 3)))
+    curve = load_curve(problem, np.geomspace((0.3 * ac) ** 2, (1.3 * ac) ** 2, 10))
+    return s, failure(problem, curve, "pressure", s * E_PLANE)
+
+
+def test_solid_sphere_energy_is_hertz(solid_failure):
+    s, (f, _) = solid_failure
+    e_r = float(hz.critical_energy_from_effective(1.0, E_PLANE, s * E_PLANE))
+    assert f.energy == pytest.approx(e_r, rel=0.02)                 # (5.8)
+    assert f.energy == pytest.approx(0.4 * f.force * f.approach, rel=2e-3)   # (2/5) P_f z_f
+    assert f.approach == pytest.approx(float(hz.failure_approach(1.0, E_PLANE, s * E_PLANE)), rel=0.01)
+
+
+@pytest.fixture(scope="module")
+def small_table():
+    return build_table(NU, walls=(0.1, 0.4, 1.0), strengths=tuple(np.geomspace(3e-4, 3e-3, 4)),
+                       criteria=("pressure", "von_mises"))
+
+
+def test_table_limits(small_table):
+    solid = np.asarray(small_table.values["pressure"])[-1]
+    np.testing.assert_allclose(solid, 1.0, atol=0.01)
+    vm = np.asarray(small_table.values["von_mises"])[-1]
+    np.testing.assert_allclose(vm, (1 / 0.620) ** 5, rtol=0.02)     # von Mises 0.620 p0 (Huber)
+    # C → 1 as a_c/t → 0, C grows as the wall thins
+    c = np.asarray(small_table.values["pressure"])
+    assert np.all(c[0] >= c[1] - 1e-3) and np.all(np.diff(c[0]) > 0)
+
+
+def test_interpolation_against_direct_solves(small_table):
+    """Off-grid points against direct FE solves: the interpolation error is below 1 %."""
+    direct = build_table(NU, walls=(0.2,), strengths=(1e-3,), criteria=("pressure",))
+    c_direct = np.asarray(direct.values["pressure"])[0, 0]
+    c_interp = small_table.correction(0.2, 1e-3, "pressure")
+    assert c_interp == pytest.approx(c_direct, rel=0.01)
+    direct_s = build_table(NU, walls=(0.4,), strengths=(6e-4,), criteria=("pressure",))
+    assert small_table.correction(0.4, 6e-4) == pytest.approx(
+        np.asarray(direct_s.values["pressure"])[0, 0], rel=2e-3)
+
+
+def test_outside_the_table_is_an_error(small_table):
+    with pytest.raises(ParameterError, match="t/a = 0.05 is outside the correction table"):
+        small_table.correction(0.05, 1e-3)
+    with pytest.raises(ParameterError, match="σ_f/E\\* = 0.1 is outside"):
+        small_table.correction(0.4, 0.1)
+
+
+def test_critical_energy_fem_method(small_table, monkeypatch):
+    from powderbreak.fem import correction as corr
+    from powderbreak.parameters import Material, ParticleStructure
+    monkeypatch.setitem(corr._TABLES, 0.3, small_table)
+    mat = Material(3e9, 0.3, 1e-3 * 3e9 / (2 * 0.91), 300.0)       # σ_f/E* = 1e-3
+    base = hz.critical_energy(5e-5, 5e-5, mat)
+    fem = hz.critical_energy(5e-5, 5e-5, mat, structure=ParticleStructure("hollow", 0.2),
+                             method="fem")
+    assert fem / base == pytest.approx(small_table.correction(0.2, 1e-3), rel=1e-12)
+    with pytest.raises(ParameterError, match="a/α = 2 is outside the correction table"):
+        hz.critical_energy(1e-4, 5e-5, mat, method="fem")
+    with pytest.raises(ParameterError, match="needs method = 'fem'"):
+        hz.critical_energy(5e-5, 5e-5, mat, criterion="von_mises")
