@@ -31,10 +31,14 @@ def test_readme_scene_is_valid():
     assert "stress_depth" in plan_scene(scene).skipped
 
 
-def test_readme_python_snippet_runs():
-    (code,) = _blocks("python")
+@pytest.mark.slow
+def test_readme_python_snippets_run():
+    first, second = _blocks("python")
     namespace = {}
-    exec(compile(code, "README.md", "exec"), namespace)
+    exec(compile(first, "README.md", "exec"), namespace)
+    corrected = eval(second.strip(), namespace)          # builds the correction table (~12 s)
+    base = namespace["hertz"].critical_energy(50e-6, 50e-6, namespace["p"].material)
+    assert float(corrected / base) == pytest.approx(1.0, abs=0.01)
     e = namespace["hertz"].critical_energy(50e-6, 50e-6, namespace["p"].material)
     assert float(e) == pytest.approx(3.37e-22, rel=2e-3)
     sol, scale = namespace["sol"], namespace["scale"]
