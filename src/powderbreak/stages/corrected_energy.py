@@ -29,6 +29,30 @@ def _deviation_limit(table, wall, criterion, tolerance=0.05):
     return float(table.strengths[off[0]]) if off.size else float("nan")
 
 
+def _failure_starts(problem, state, ac):
+    """Where each criterion's measure peaks at one load step: (r, depth below the pole, place)
+    in units of a, plus a von Mises map near the contact for the figure."""
+    from ..fem.stress import largest_tension
+    sol = problem.stress(state)
+    sr, sz, st, trz = sol.nodal_stress
+    field = hz.AxisymmetricStress(sr, st, sz, trz)
+    x = sol.problem.scalar_basis.doflocs
+    k = int(np.argmax(field.von_mises()))
+    tension = largest_tension(sol)
+    inner = sol.problem.sphere.inner_radius
+    vm_place = ("inner wall" if inner > 0 and abs(np.hypot(*x[:, k]) - inner) < 1e-6
+                else "below the surface" if 1 - x[1, k] > 0.05 * ac else "surface")
+    points = {"pressure": (float(state.radii[int(np.argmax(state.pressure))]), 0.0, "surface"),
+              "von_mises": (float(x[0, k]), float(1 - x[1, k]), vm_place),
+              "tension": (tension.r, 1 - tension.z, tension.place)}
+    mesh = sol.problem.sphere.mesh
+    near = np.hypot(mesh.p[0], mesh.p[1] - 1.0) < 4 * ac
+    tri = mesh.t[:, np.all(near[mesh.t], axis=0)]
+    vertex = sol.problem.scalar_basis.nodal_dofs[0]
+    return {"points": points, "p": mesh.p, "t": tri, "vm": field.von_mises()[vertex],
+            "p0": state.peak_pressure}
+
+
 def run(ctx) -> StageResult:
     from ..fem.contact import sphere_on_plane
     from ..fem.correction import correction_table
@@ -98,14 +122,21 @@ def run(ctx) -> StageResult:
                                      "the solid sphere; nan: criterion not reached")
     # pressure profiles for the figure: solid and the scene's wall at one a_c
     ac = o.profile_contact_radius
-    profiles = []
-    for t in (None, None if wall >= 1.0 else wall):
-        if profiles and t is None:
-            continue
+    profiles, starts = [], []
+    walls_shown = [None] + sorted({w for w in (None if wall >= 1.0 else wall, 0.02) if w},
+                                  reverse=True)
+    for t in walls_shown:
         cp = sphere_on_plane((ac,), t, mat.poisson_ratio, o.element_order)
         st = cp.solve(ac**2)
         profiles.append((t, st))
+        starts.append((t, _failure_starts(cp, st, ac)))
     res.extras["profiles"] = profiles
+    res.extras["starts"] = starts
+    for t, info in starts:
+        name = "solid" if t is None else f"t/a = {t:g}"
+        where = "; ".join(f"{crit} at r = {x[0] / ac:.2f} a_c, depth {x[1] / ac:.2f} a_c"
+                          f" ({x[2]})" for crit, x in info["points"].items())
+        res.notes.append(f"Where failure starts, {name}, a_c/a = {ac:g}: {where}.")
     res.notes.append("The tension criterion reads the largest recovered principal stress, "
                      "which at the contact edge depends on where the edge falls between nodes: "
                      "its C carries errors of tens of per cent (five times those in stress).")
@@ -154,6 +185,32 @@ def figures(result, ctx):
         ax3.set_ylabel("t/a (1: solid)")
         ax3.set_title(f"criterion {crit}", fontsize=9)
         fig3.colorbar(img, ax=ax3, label="C / C(solid)")
+    starts = result.extras["starts"]
+    import matplotlib.pyplot as plt
+    ac = ctx.options.profile_contact_radius
+    fig4, axes4 = plt.subplots(1, len(starts), figsize=(3.6 * len(starts), 3.6),
+                               constrained_layout=True)
+    axes4 = np.atleast_1d(axes4)
+    marks = {"pressure": ("^", "peak pressure"), "von_mises": ("o", "von Mises"),
+             "tension": ("*", "principal tension")}
+    for ax4, (t, info) in zip(axes4, starts):
+        img = ax4.tripcolor(info["p"][0] / ac, (1 - info["p"][1]) / ac, info["t"].T,
+                            info["vm"] / info["p0"], shading="gouraud", vmin=0, vmax=0.8)
+        for crit, (r, d, _) in info["points"].items():
+            if r / ac <= 3 and d / ac <= 3:
+                ax4.plot(r / ac, d / ac, marks[crit][0], color="red", ms=9, mec="w",
+                         label=marks[crit][1])
+        ax4.set_xlim(0, 3)
+        ax4.set_ylim(3, 0)
+        ax4.set_aspect("equal")
+        ax4.set_title("solid" if t is None else f"t/a = {t:g}", fontsize=9)
+        ax4.set_xlabel("r/a_c")
+    axes4[0].set_ylabel("depth/a_c")
+    axes4[0].legend(fontsize=7, loc="lower right")
+    fig4.colorbar(img, ax=axes4, label="von Mises / p0", shrink=0.8)
+    specs.append(FigureSpec("failure_start", "Where failure starts for each criterion (red "
+                            "marks, where inside the window) on the von Mises field of the "
+                            "contact; the notes give the places outside it.", fig4))
     specs.append(FigureSpec("correction_map", "Corrected critical energy relative to the solid "
                             "sphere over wall thickness and strength; white: the 5 % contour.",
                             fig3))
