@@ -69,7 +69,7 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     html = (out / "report.html").read_text()
     for fig in s["figures"]:
         assert (out / fig).stat().st_size > 1000 and f'src="{fig}"' in html
-    assert len(s["figures"]) == 12
+    assert len(s["figures"]) == 13
     # the corrected critical energy of Table 3's hollow particles is close to the solid one
     c = r["corrected_energy"]
     assert c["correction_pressure"]["value"] / c["correction_pressure_solid"]["value"] == \

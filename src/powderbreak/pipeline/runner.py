@@ -76,7 +76,8 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
         stage = STAGES[name]
         upstream = sorted({keys[p] for p in _providers(stage, STAGES)})
         ctx = StageContext(params=scene.parameters, options=scene.options[name], radii=radii,
-                           inputs={r: available[r] for r in stage.requires}, progress=bar)
+                           inputs={r: available[r] for r in stage.requires}, progress=bar,
+                           use_cache=use_cache, cache_dir=cache_dir)
         key = cache_key(stage, scene.parameters, ctx.options, radii, upstream)
         t0 = time.perf_counter()
         result = cache.load(name, key)

@@ -95,13 +95,16 @@ class FigureSpec:
 @dataclass(frozen=True)
 class StageContext:
     """What a stage's ``run`` sees: the scene's parameters, its own options, the particle
-    radii of the scene (m), upstream outputs by name, and a progress-bar factory."""
+    radii of the scene (m), upstream outputs by name, a progress-bar factory, and the run's
+    cache settings (for stages that keep caches of their own, such as the correction table)."""
 
     params: Any
     options: Any
     radii: np.ndarray
     inputs: Mapping[str, Any]
     progress: Callable = field(default=lambda it, **kw: it)
+    use_cache: bool = True
+    cache_dir: Any = None
 
 
 @dataclass(frozen=True)

@@ -58,7 +58,8 @@ def run(ctx) -> StageResult:
     from ..fem.correction import correction_table
     o, p = ctx.options, ctx.params
     mat = p.material
-    table = correction_table(mat.poisson_ratio, order=o.element_order, progress=ctx.progress)
+    table = correction_table(mat.poisson_ratio, order=o.element_order, progress=ctx.progress,
+                             cache_dir=ctx.cache_dir, use_cache=ctx.use_cache)
     e_star = float(hz.effective_modulus_from_pair(mat))
     s = mat.contact_yield_stress / e_star
     wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
