@@ -47,24 +47,27 @@ def small_table():
 
 
 def test_table_limits(small_table):
-    solid = np.asarray(small_table.values["pressure"])[-1]
+    solid = np.asarray(small_table.values["pressure"])[-1, 0]
     np.testing.assert_allclose(solid, 1.0, atol=0.01)
-    vm = np.asarray(small_table.values["von_mises"])[-1]
+    vm = np.asarray(small_table.values["von_mises"])[-1, 0]
     np.testing.assert_allclose(vm, (1 / 0.620) ** 5, rtol=0.02)     # von Mises 0.620 p0 (Huber)
-    # C → 1 as a_c/t → 0, C grows as the wall thins
-    c = np.asarray(small_table.values["pressure"])
+    # C → 1 as a_c/t → 0: |C − 1| falls with the load and is within 2 % at the smallest
+    # σ_f/E* (a_c/t = 2.4e-3 for t/a = 0.1, measured 1.1 %); C grows as the wall thins
+    c = np.asarray(small_table.values["pressure"])[:, 0]
+    np.testing.assert_allclose(c[:, 0], 1.0, atol=0.02)
+    assert np.all(np.diff(np.abs(c[0] - 1)) > 0)
     assert np.all(c[0] >= c[1] - 1e-3) and np.all(np.diff(c[0]) > 0)
 
 
 def test_interpolation_against_direct_solves(small_table):
     """Off-grid points against direct FE solves: the interpolation error is below 1 %."""
     direct = build_table(NU, walls=(0.2,), strengths=(1e-3,), criteria=("pressure",))
-    c_direct = np.asarray(direct.values["pressure"])[0, 0]
+    c_direct = np.asarray(direct.values["pressure"])[0, 0, 0]
     c_interp = small_table.correction(0.2, 1e-3, "pressure")
     assert c_interp == pytest.approx(c_direct, rel=0.01)
     direct_s = build_table(NU, walls=(0.4,), strengths=(6e-4,), criteria=("pressure",))
     assert small_table.correction(0.4, 6e-4) == pytest.approx(
-        np.asarray(direct_s.values["pressure"])[0, 0], rel=2e-3)
+        np.asarray(direct_s.values["pressure"])[0, 0, 0], rel=2e-3)
 
 
 def test_outside_the_table_is_an_error(small_table):
@@ -85,5 +88,25 @@ def test_critical_energy_fem_method(small_table, monkeypatch):
     assert fem / base == pytest.approx(small_table.correction(0.2, 1e-3), rel=1e-12)
     with pytest.raises(ParameterError, match="a/α = 2 is outside the correction table"):
         hz.critical_energy(1e-4, 5e-5, mat, method="fem")
+
+
+def test_unequal_pairs():
+    """a/α ≠ 1 solves two coaxial spheres; swapping the pair leaves the pressure criterion's C
+    unchanged (it is shared), and a solid pair follows Hertz."""
+    table = build_table(NU, walls=(0.4, 1.0), strengths=(1e-3,), criteria=("pressure",),
+                        radius_ratios=(0.5, 1.0, 2.0))
+    c = np.asarray(table.values["pressure"])[:, :, 0]
+    np.testing.assert_allclose(c[:, 0], c[:, 2], rtol=1e-7)     # similar meshes: round-off
+    np.testing.assert_allclose(c[1], 1.0, atol=0.01)
+    from powderbreak.fem import correction as corr
+    from powderbreak.parameters import Material, ParticleStructure
+    corr.use_table(table)
+    try:
+        mat = Material(3e9, 0.3, 1e-3 * 3e9 / (2 * 0.91), 300.0)
+        e = hz.critical_energy(1e-4, 5e-5, mat, structure=ParticleStructure("hollow", 0.4),
+                               method="fem")
+        assert e / hz.critical_energy(1e-4, 5e-5, mat) == pytest.approx(c[0, 2], rel=1e-9)
+    finally:
+        corr._TABLES.clear()
     with pytest.raises(ParameterError, match="needs method = 'fem'"):
         hz.critical_energy(5e-5, 5e-5, mat, criterion="von_mises")

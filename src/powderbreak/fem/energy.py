@@ -44,10 +44,11 @@ class LoadCurve:
                 "tension": self.tension}[criterion]
 
 
-def _field_maxima(problem, state):
-    """Largest von Mises and principal tension over the bodies at one load step."""
+def _field_maxima(problem, state, bodies=(1,)):
+    """Largest von Mises and principal tension over the given bodies at one load step (body 1
+    by default: the particle whose failure is sought)."""
     vm, s1 = 0.0, -np.inf
-    for body in (1, 2) if problem.body2 is not None else (1,):
+    for body in bodies:
         sol = problem.stress(state, body)
         sr, sz, st, trz = sol.nodal_stress
         s = AxisymmetricStress(sr, st, sz, trz)

@@ -19,12 +19,16 @@ class CorrectedEnergyOptions:
     element_order: int = option(2, choices=(1, 2))
     profile_contact_radius: float = option(0.01, lower=1e-4, upper=0.1,
                                            doc="a_c/a of the pressure-profile figure")
+    radius_ratios: tuple = option((1.0,), lower=0.05, upper=20.0,
+                                  doc="a/α of the table (1: equal pairs; others solve two spheres)")
 
 
 def _deviation_limit(table, wall, criterion, tolerance=0.05):
     """Smallest σ_f/E* where C departs from the solid sphere's by more than ``tolerance``."""
     i, solid = table.walls.index(wall), table.walls.index(1.0)
-    c, ref = np.asarray(table.values[criterion])[i], np.asarray(table.values[criterion])[solid]
+    equal = table.ratios.index(1.0)
+    v = np.asarray(table.values[criterion])[:, equal]
+    c, ref = v[i], v[solid]
     off = np.nonzero(np.isfinite(c) & (np.abs(c / ref - 1) > tolerance))[0]
     return float(table.strengths[off[0]]) if off.size else float("nan")
 
@@ -58,8 +62,12 @@ def run(ctx) -> StageResult:
     from ..fem.correction import correction_table
     o, p = ctx.options, ctx.params
     mat = p.material
+    from ..fem.correction import use_table
+    ratios = tuple(sorted(set(o.radius_ratios) | {1.0}))
     table = correction_table(mat.poisson_ratio, order=o.element_order, progress=ctx.progress,
-                             cache_dir=ctx.cache_dir, use_cache=ctx.use_cache)
+                             cache_dir=ctx.cache_dir, use_cache=ctx.use_cache,
+                             radius_ratios=ratios)
+    use_table(table)       # hertz.critical_energy(method="fem") reads this table from now on
     e_star = float(hz.effective_modulus_from_pair(mat))
     s = mat.contact_yield_stress / e_star
     wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
@@ -101,24 +109,27 @@ def run(ctx) -> StageResult:
             res.notes.append(f"t/a = {t:g}: within 5 % of the solid sphere over the whole table "
                              f"(σ_f/E* ≤ {table.strengths[-1]:.2g}).")
     # Oracle: the solid sphere reproduces (5.8), C = 1, within 2 % at small σ_f/E*.
-    solid = np.asarray(table.values["pressure"])[table.walls.index(1.0)]
+    equal = table.ratios.index(1.0)
+    solid = np.asarray(table.values["pressure"])[table.walls.index(1.0), equal]
     res.checks.append(Check("solid sphere: E_c = E_r(5.8), σ_f/E* ≤ 1e-3", float(np.nanmax(
         np.abs(solid[np.asarray(table.strengths) <= 1e-3] - 1))), 0.02))
-    curve = table.curves[1.0]
+    curve = table.curves[(1.0, 1.0)]
     zf = curve["approach"]
     ph = hz.contact_force(zf, 1.0, 1 / (1 - mat.poisson_ratio**2))
     small = curve["contact_radius"] < 0.02
     res.checks.append(Check("solid sphere on a plane: P(z) = Hertz (5.3), a_c/a < 0.02",
                             float(np.max(np.abs(curve["force"][small] / ph[small] - 1))), 0.01))
-    rows = {"wall_thickness": [], "strength_ratio": []}
+    rows = {"wall_thickness": [], "radius_ratio": [], "strength_ratio": []}
     for crit in table.values:
         rows[f"C_{crit}"] = []
     for i, t in enumerate(table.walls):
-        for j, sj in enumerate(table.strengths):
-            rows["wall_thickness"].append(t)
-            rows["strength_ratio"].append(sj)
-            for crit, v in table.values.items():
-                rows[f"C_{crit}"].append(float(np.asarray(v)[i, j]))
+        for k, qk in enumerate(table.ratios):
+            for j, sj in enumerate(table.strengths):
+                rows["wall_thickness"].append(t)
+                rows["radius_ratio"].append(qk)
+                rows["strength_ratio"].append(sj)
+                for crit, v in table.values.items():
+                    rows[f"C_{crit}"].append(float(np.asarray(v)[i, k, j]))
     res.tables["correction"] = Table(rows, {}, "C = E_c/E_r(5.8) for equal pairs; t/a = 1 is "
                                      "the solid sphere; nan: criterion not reached")
     # pressure profiles for the figure: solid and the scene's wall at one a_c
@@ -150,9 +161,10 @@ def figures(result, ctx):
     nu = ctx.params.material.poisson_ratio
     e_prime = 1 / (1 - nu**2)
     fig, ax = figure()
-    for t, c in table.curves.items():
-        ax.loglog(c["approach"], c["force"], label="solid" if t >= 1 else f"t/a = {t:g}")
-    z = table.curves[1.0]["approach"]
+    for (t, q), c in table.curves.items():
+        if q == 1.0:
+            ax.loglog(c["approach"], c["force"], label="solid" if t >= 1 else f"t/a = {t:g}")
+    z = table.curves[(1.0, 1.0)]["approach"]
     ax.loglog(z, hz.contact_force(z, 1.0, e_prime), "k--", label="Hertz (5.3)")
     ax.set_xlabel("approach z/a (sphere on a rigid plane)")
     ax.set_ylabel("force P/(E a²)")
@@ -175,7 +187,7 @@ def figures(result, ctx):
                             "forces, against Hertz's profile at the same force.", fig2))
     fig3, axes = figure(ncols=2, width=5.0)
     for ax3, crit in zip(axes, ("pressure", "von_mises")):
-        v = np.asarray(table.values[crit])
+        v = np.asarray(table.values[crit])[:, table.ratios.index(1.0)]
         solid = v[table.walls.index(1.0)]
         rel = v / solid
         img = ax3.pcolormesh(table.strengths, table.walls, rel, shading="nearest", cmap="magma")
