@@ -44,16 +44,38 @@ class LoadCurve:
                 "tension": self.tension}[criterion]
 
 
+def edge_tension(solution, contact_radius, body):
+    """Principal tension at the contact edge, from the surface field just outside it.
+
+    The tension peaks in a cusp at r = a_c on the surface, which a recovered field smears by an
+    amount that depends on where the edge falls between nodes (±20 % of the peak). Outside the
+    edge the surface stress is smooth and, like Hertz's (1 − 2ν)/3 p0 (a_c/r)², falls as r⁻²:
+    fit A/r² on 1.2 a_c ≤ r ≤ 2 a_c on the discrete surface and take A/a_c² (on the Huber
+    field this returns (1 − 2ν)/3 exactly; a depth of 0.02 a_c would cost 21 %).
+    """
+    r = contact_radius * np.linspace(1.2, 2.0, 9)
+    _, height = body.trace_matrix(r, 2.5 * contact_radius)
+    s1 = solution.stress_at(r, height - 1e-9 * contact_radius).principal()[:, 0]
+    amplitude = float(np.linalg.lstsq((1 / r**2)[:, None], s1, rcond=None)[0][0])
+    return amplitude / contact_radius**2
+
+
 def _field_maxima(problem, state, bodies=(1,)):
     """Largest von Mises and principal tension over the given bodies at one load step (body 1
-    by default: the particle whose failure is sought)."""
+    by default: the particle whose failure is sought). The tension is the larger of the
+    contact-edge value (:func:`edge_tension`) and the largest nodal σ1 away from the edge
+    zone (inner wall, interior)."""
     vm, s1 = 0.0, -np.inf
     for body in bodies:
         sol = problem.stress(state, body)
+        contact_body = problem.body1 if body == 1 else problem.body2
         sr, sz, st, trz = sol.nodal_stress
         s = AxisymmetricStress(sr, st, sz, trz)
         vm = max(vm, float(s.von_mises().max()))
-        s1 = max(s1, float(s.principal()[:, 0].max()))
+        x = sol.problem.scalar_basis.doflocs
+        away = np.hypot(x[0], x[1] - 1.0) > 1.5 * state.contact_radius
+        s1 = max(s1, float(s.principal()[away, 0].max()),
+                 edge_tension(sol, state.contact_radius, contact_body))
     return vm, s1
 
 

@@ -149,9 +149,11 @@ def run(ctx) -> StageResult:
         where = "; ".join(f"{crit} at r = {x[0] / ac:.2f} a_c, depth {x[1] / ac:.2f} a_c"
                           f" ({x[2]})" for crit, x in info["points"].items())
         res.notes.append(f"Where failure starts, {name}, a_c/a = {ac:g}: {where}.")
-    res.notes.append("The tension criterion reads the largest recovered principal stress, "
-                     "which at the contact edge depends on where the edge falls between nodes: "
-                     "its C carries errors of tens of per cent (five times those in stress).")
+    res.notes.append("The tension criterion reads the contact-edge tension from the smooth "
+                     "surface field outside the edge (±3 % between load steps, so ±15 % in C, "
+                     "the energy going as the fifth power of the stress) and the largest "
+                     "principal stress elsewhere (inner wall); its table is the least accurate "
+                     "of the three and ends where the load ladder does (nan).")
     return res
 
 
