@@ -136,3 +136,14 @@ def mean_over_centreline_speed(profile: str, exponent: float = 7.0) -> float:
 def profile_for_reynolds(reynolds) -> str:
     """'laminar' below the laminar limit, else 'turbulent' (transitional taken as turbulent)."""
     return "laminar" if reynolds < LAMINAR_REYNOLDS else "turbulent"
+
+
+def mean_square_profile(profile: str, exponent: float = 7.0) -> float:
+    """⟨g²⟩ over the pipe cross-section, 2∫0^1 g(r)² r dr: the factor that turns the
+    centreline drift (4.14) into its cross-section average. Laminar 1/3; power law
+    2/((2/n + 1)(2/n + 2))."""
+    if profile == "laminar":
+        return 1.0 / 3.0
+    VELOCITY_PROFILES[profile]
+    q = 2.0 / exponent
+    return 2.0 / ((q + 1) * (q + 2))

@@ -6,6 +6,7 @@ from ..registry import Registry
 
 STAGES: Registry[Stage] = Registry("stage")
 
-from . import flow, drift, wall_impact, hertz, energy_regime, stress_depth, fem_stress, corrected_energy  # noqa: E402,F401
+from . import (flow, drift, wall_impact, hertz, energy_regime, stress_depth, fem_stress,  # noqa: E402,F401
+               corrected_energy, inlet_psd, fracture_rate, psd_evolution, bulk_density)
 
 __all__ = ["STAGES"]

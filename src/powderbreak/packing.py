@@ -1,0 +1,114 @@
+r"""Packing fraction of a size distribution and the bulk density (MODEL.md §8).
+
+ρ_b = φ ρ_p, with φ from a packing model and ρ_p the particle (envelope) density. Spray-dried
+particles hold occluded air, ρ_p = 1/(1/ρ_s + v_oa); a broken hollow particle releases it, so
+with a broken volume fraction f_b, ρ_p = 1/((1 − f_b)/ρ_p,0 + f_b/ρ_s).
+
+Models (a registry): Ouchiyama & Tanaka, Ind. Eng. Chem. Fundam. 23 (1984) 490 (number
+fractions; the monosized φ0 for one size); de Larrard's compressible packing model (Concrete
+Mixture Proportioning, 1999) with compaction index K (4.1 poured, 4.75 vibrated). Optional
+cohesion correction for fines, ε = ε0 + (1 − ε0) exp(−m Bo^{−n}) (Yu et al., Powder Technol.
+130 (2003) 70), Bo the van der Waals force over the weight.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ._validate import check_positive, check_real
+from .errors import ParameterError
+from .registry import Registry
+
+PACKING_MODELS: Registry = Registry("packing model")
+
+
+def _fractions(diameters, fractions):
+    d = np.asarray(diameters, float)
+    f = np.asarray(fractions, float)
+    if d.shape != f.shape or d.ndim != 1 or d.size == 0:
+        raise ParameterError("diameters and fractions must be 1-D arrays of one length ≥ 1")
+    if np.any(f < 0) or f.sum() <= 0:
+        raise ParameterError("fractions must be ≥ 0 with a positive sum")
+    return d, f / f.sum()
+
+
+@PACKING_MODELS.register("ouchiyama_tanaka")
+def ouchiyama_tanaka(diameters, number_fractions, monosized=0.6):
+    """φ of spheres with number fractions f_i, Ouchiyama & Tanaka (1984):
+
+    φ = Σ D³f / [Σ (D − D̄)³ H f + (1/n̄) Σ ((D + D̄)³ − (D − D̄)³ H) f],
+    n̄ = 1 + (4/13)(8φ0 − 1) D̄ Σ (D + D̄)² (1 − (3/8) D̄/(D + D̄)) f / Σ (D³ − (D − D̄)³ H) f,
+
+    D̄ = Σ D f, H = 1 where D ≥ D̄. One size gives φ0.
+    """
+    d, f = _fractions(diameters, number_fractions)
+    phi0 = check_real("monosized", monosized, lower=0.0, upper=1.0)
+    dm = float(np.sum(d * f))
+    h = (d >= dm).astype(float)
+    big = (d - dm) ** 3 * h
+    nbar = 1 + 4 / 13 * (8 * phi0 - 1) * dm * np.sum((d + dm) ** 2 * (1 - 3 / 8 * dm / (d + dm)) * f) \
+        / np.sum((d**3 - big) * f)
+    return float(np.sum(d**3 * f) / (np.sum(big * f) + np.sum(((d + dm) ** 3 - big) * f) / nbar))
+
+
+def virtual_packing(diameters, volume_fractions, residual=0.64):
+    """de Larrard's virtual packing density γ = min_i γ_i with wall and loosening effects,
+    a_ij = (1 − (1 − d_j/d_i)^{1.02})^{1/2}, b_ij = 1 − (1 − d_i/d_j)^{1.50}."""
+    d, y = _fractions(diameters, volume_fractions)
+    beta = np.broadcast_to(np.asarray(residual, float), d.shape)
+    order = np.argsort(-d)
+    d, y, beta = d[order], y[order], beta[order]
+    gam = np.empty(len(d))
+    for i in range(len(d)):
+        s = 0.0
+        for j in range(len(d)):
+            if j < i:        # coarser: wall effect on i
+                bij = 1 - (1 - d[i] / d[j]) ** 1.50
+                s += (1 - beta[i] + bij * beta[i] * (1 - 1 / beta[j])) * y[j]
+            elif j > i:      # finer: loosening effect on i
+                aij = np.sqrt(1 - (1 - d[j] / d[i]) ** 1.02)
+                s += (1 - aij * beta[i] / beta[j]) * y[j]
+        gam[i] = beta[i] / (1 - s)
+    return float(gam.min()), d, y, beta, gam
+
+
+@PACKING_MODELS.register("de_larrard")
+def compressible_packing(diameters, volume_fractions, residual=0.64, compaction=4.1):
+    """φ of de Larrard's compressible packing model: K = Σ (y_i/β_i)/(1/φ − 1/γ_i)."""
+    K = check_positive("compaction", compaction)
+    gamma, d, y, beta, gam = virtual_packing(diameters, volume_fractions, residual)
+    keep = y > 0
+
+    def index(phi):
+        return np.sum((y[keep] / beta[keep]) / (1 / phi - 1 / gam[keep])) - K
+    return float(brentq(index, 1e-6, gamma * (1 - 1e-12), xtol=1e-14))
+
+
+def packing_fraction(model, diameters, number_fractions, **options):
+    """φ by model name; number fractions in, converted to volume fractions where needed."""
+    d, f = _fractions(diameters, number_fractions)
+    if model == "de_larrard":
+        return PACKING_MODELS[model](d, f * d**3, **options)
+    return PACKING_MODELS[model](d, f, **options)
+
+
+def particle_density(solid_density, occluded_air, broken_fraction=0.0):
+    """ρ_p (kg/m³) = 1/((1 − f_b)/ρ_p,0 + f_b/ρ_s), ρ_p,0 = 1/(1/ρ_s + v_oa); v_oa in m³/kg."""
+    rho_s = check_positive("solid_density", solid_density)
+    v = check_real("occluded_air", occluded_air, lower=0.0, lower_open=False)
+    fb = np.clip(np.asarray(broken_fraction, float), 0.0, 1.0)
+    rho0 = 1.0 / (1.0 / rho_s + v)
+    return 1.0 / ((1.0 - fb) / rho0 + fb / rho_s)
+
+
+def bond_number(diameters, solid_density, hamaker=8.6e-20, separation=4e-10, gravity=9.81):
+    """Granular Bond number: van der Waals force A d/(24 z0²) over the weight (π/6) d³ ρ g."""
+    d = np.asarray(diameters, float)
+    return (hamaker * d / (24 * separation**2)) / (np.pi / 6 * d**3 * solid_density * gravity)
+
+
+def cohesive_porosity(porosity, bond, m=1.0, n=0.25):
+    """ε = ε0 + (1 − ε0) exp(−m Bo^{−n}) (Yu et al. 2003); m, n are fitted inputs."""
+    e0 = np.asarray(porosity, float)
+    return e0 + (1 - e0) * np.exp(-m * np.asarray(bond, float) ** (-n))

@@ -1,0 +1,212 @@
+r"""The breakage population balance along the conveying line (MODEL.md §8).
+
+In particle volume x: ∂n/∂t = −S(x) n + ∫_x^∞ b(x|y) S(y) n(y) dy, ∫0^y x b(x|y) dx = y.
+
+Discretised by the fixed pivot technique (Kumar & Ramkrishna, Chem. Eng. Sci. 51 (1996) 1311)
+on a geometric grid of pivots x_i: with N_i the number of particles per unit volume at pivot i,
+
+    dN_i/dt = Σ_{k ≥ i} η_ik S_k N_k − S_i N_i,
+
+where η_ik assigns the fragments of a parent at x_k to the two neighbouring pivots so that both
+their number and their volume are preserved; total volume Σ x_i N_i is then conserved exactly by
+the semi-discrete system and, being a linear invariant, by the time integrator too. The
+selection rate S may depend on the whole distribution (collisions: S_i = Σ_j K_ij I_ij N_j,
+nonlinear), and the line is integrated segment by segment with an implicit adaptive solver.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.special import betainc
+
+from ._validate import check_choice, check_positive, check_real
+from .errors import ParameterError
+from .registry import Registry
+
+# --- fragment distributions: cumulative number of fragments below z = x/y per parent ---------
+
+FRAGMENTS: Registry = Registry("fragment distribution")
+
+
+@dataclass(frozen=True)
+class FragmentDistribution:
+    """Fragments of a parent of volume y: ``number`` ν per event and the cumulative number
+    below z = x/y, ``cumulative(z)`` = ∫0^{zy} b(x|y) dx (nondimensional, ν at z = 1);
+    ``volume_cumulative(z)`` is the volume fraction below z. ``delta`` marks equal halves."""
+
+    name: str
+    number: float
+    cumulative: Callable
+    volume_cumulative: Callable
+    delta: float | None = None
+
+
+def binary_equal() -> FragmentDistribution:
+    """Two equal halves, b = 2 δ(x − y/2)."""
+    step = lambda z: np.where(np.asarray(z) >= 0.5, 1.0, 0.0)
+    return FragmentDistribution("binary_equal", 2.0, lambda z: 2.0 * step(z), step, delta=0.5)
+
+
+def binary_uniform() -> FragmentDistribution:
+    """Two fragments, uniform in volume: b = 2/y (Ziff & McGrady 1985)."""
+    z_ = lambda z: np.clip(np.asarray(z, float), 0, 1)
+    return FragmentDistribution("binary_uniform", 2.0, lambda z: 2.0 * z_(z), lambda z: z_(z) ** 2)
+
+
+def diemer_olson(fragments=4.0, shape=2.0) -> FragmentDistribution:
+    """ν fragments with z = x/y ~ Beta(m, m(ν − 1)) (mean 1/ν, so volume is conserved);
+    the product form of Diemer & Olson, Chem. Eng. Sci. 57 (2002) 2211."""
+    nu = check_real("fragments", fragments, lower=1.0)
+    m = check_positive("shape", shape)
+    a, b = m, m * (nu - 1)
+    z_ = lambda z: np.clip(np.asarray(z, float), 0, 1)
+    # the volume-weighted distribution of z ~ Beta(a, b) is Beta(a + 1, b)
+    return FragmentDistribution("diemer_olson", nu, lambda z: nu * betainc(a, b, z_(z)),
+                                lambda z: betainc(a + 1, b, z_(z)))
+
+
+def austin(phi=0.5, gamma=0.8, beta=3.0) -> FragmentDistribution:
+    """Austin's cumulative breakage function (by volume) B(z) = φ z^γ + (1 − φ) z^β
+    (Austin & Luckie, 1972); number below z: ∫ (1/z') dB = φγ z^{γ−1}/(γ−1) …, finite for
+    γ > 1 only, so the number of fragments is the volume-to-number integral of B."""
+    phi_ = check_real("phi", phi, lower=0.0, upper=1.0, lower_open=False, upper_open=False)
+    g = check_real("gamma", gamma, lower=1.0)
+    bb = check_real("beta", beta, lower=1.0)
+    z_ = lambda z: np.clip(np.asarray(z, float), 1e-300, 1)
+    number_below = lambda z: (phi_ * g / (g - 1) * z_(z) ** (g - 1)
+                              + (1 - phi_) * bb / (bb - 1) * z_(z) ** (bb - 1))
+    return FragmentDistribution("austin", float(number_below(1.0)), number_below,
+                                lambda z: phi_ * z_(z) ** g + (1 - phi_) * z_(z) ** bb)
+
+
+FRAGMENTS.register("binary_equal", binary_equal)
+FRAGMENTS.register("binary_uniform", binary_uniform)
+FRAGMENTS.register("diemer_olson", diemer_olson)
+FRAGMENTS.register("austin", austin)
+
+
+def fixed_pivot_matrix(pivots, fragments: FragmentDistribution, quadrature=32):
+    """η_ik (i ≤ k): fragments of a parent at x_k assigned to pivot i, preserving number and
+    volume of the fragments (Kumar & Ramkrishna 1996, eq. 20)."""
+    x = np.asarray(pivots, float)
+    n = len(x)
+    if n > 1 and np.any(np.diff(x) <= 0):
+        raise ParameterError("pivots must increase")
+    eta = np.zeros((n, n))
+    g, w = np.polynomial.legendre.leggauss(quadrature)
+    for k in range(n):
+        y = x[k]
+        for i in range(k + 1):
+            total = 0.0
+            # right half-cell [x_i, x_{i+1}] (upper end capped at the parent), weight (x_{i+1} − x)/Δ
+            if i < k:
+                total += _lever(fragments, y, x[i], x[i + 1], x[i + 1], upper=True, g=g, w=w)
+            # left half-cell [x_{i−1}, x_i], weight (x − x_{i−1})/Δ; below the first pivot all to i
+            lo = x[i - 1] if i > 0 else 0.0
+            total += _lever(fragments, y, lo, x[i], lo, upper=False, g=g, w=w,
+                            first=(i == 0))
+            eta[i, k] = total
+    return eta
+
+
+def _lever(frag, y, a, b, ref, upper, g, w, first=False):
+    """∫_a^b weight(x) b(x|y) dx with the lever-rule weight, from the cumulative number and
+    volume of the fragments (exact for any distribution, deltas included):
+    ∫ x b dx = y ∫ dV(z), ∫ b dx = ∫ dN(z)."""
+    za, zb = a / y, min(b / y, 1.0)
+    if zb <= za:
+        return 0.0
+    dn = frag.cumulative(zb) - frag.cumulative(za)
+    if first:
+        # below the smallest pivot: keep the volume (not the number) in pivot 1
+        dv = (frag.volume_cumulative(zb) - frag.volume_cumulative(za)) * y
+        return float(dv / b)
+    dv = (frag.volume_cumulative(zb) - frag.volume_cumulative(za)) * y      # ∫ x b dx
+    if upper:
+        return float((ref * dn - dv) / (b - a))        # (x_{i+1} − x)/(x_{i+1} − x_i)
+    return float((dv - ref * dn) / (b - a))            # (x − x_{i−1})/(x_i − x_{i−1})
+
+
+@dataclass(frozen=True)
+class LineState:
+    """Number densities per pivot (1/m³) after each segment, with the unbroken part."""
+
+    pivots: np.ndarray
+    times: np.ndarray                 # residence time at the end of each segment (s)
+    labels: tuple
+    number: np.ndarray                # (segments + 1, n)
+    unbroken: np.ndarray              # (segments + 1, n)
+    nfev: int
+
+    @property
+    def volume(self):
+        return self.number @ self.pivots
+
+    def broken_fraction(self):
+        """Volume fraction that has broken at least once (–), per state."""
+        return 1.0 - (self.unbroken @ self.pivots) / (self.number @ self.pivots)
+
+
+def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, atol=0.0,
+              method="BDF", jacobian=None) -> LineState:
+    """Integrate the fixed-pivot breakage equation through ``segments``.
+
+    Parameters
+    ----------
+    pivots : pivot volumes x_i (m³), increasing.   number0 : N_i at the inlet (1/m³).
+    fragments : a :class:`FragmentDistribution`.
+    selection : function (segment index, N) -> S (1/s) per pivot.
+    segments : list of (label, residence time (s)).
+    jacobian : optional function (segment index, N) -> dS/dN (n, n), for the nonlinear rate.
+    """
+    x = np.asarray(pivots, float)
+    n0 = np.asarray(number0, float)
+    if np.any(n0 < 0) or not np.all(np.isfinite(n0)):
+        raise ParameterError("number densities must be finite and ≥ 0")
+    eta = fixed_pivot_matrix(x, fragments)
+    gain = eta - np.eye(len(x))
+    scale = max(float(n0 @ x), 1e-300)          # nondimensional inside: volume fraction 1
+    states, unbroken, times, labels, t, nfev = [n0], [n0], [0.0], ["inlet"], 0.0, 0
+    u = n0.copy()
+    for k, (label, duration) in enumerate(segments):
+        check_real(f"segment {label!r} residence time", duration, lower=0.0, lower_open=False)
+        y0 = np.concatenate([states[-1], u]) / scale * x.max()
+        m = len(x)
+
+        def rhs(_, y, k=k):
+            N, U = y[:m] * scale / x.max(), y[m:] * scale / x.max()
+            S = selection(k, N)
+            return np.concatenate([gain @ (S * N), -S * U]) / scale * x.max()
+
+        def jac(_, y, k=k):
+            N, U = y[:m] * scale / x.max(), y[m:] * scale / x.max()
+            S = selection(k, N)
+            dS = jacobian(k, N) if jacobian is not None else np.zeros((m, m))
+            top = gain @ (np.diag(S) + N[:, None] * dS)
+            bottom_left = -U[:, None] * dS
+            return np.block([[top, np.zeros((m, m))], [bottom_left, -np.diag(S)]])
+
+        if duration > 0:
+            sol = solve_ivp(rhs, (0.0, duration), y0, method=method, rtol=rtol,
+                            atol=atol or 1e-12 * max(y0.max(), 1e-300), jac=jac)
+            if sol.status < 0:
+                raise RuntimeError(f"population balance failed in {label}: {sol.message}")
+            y = sol.y[:, -1]
+            nfev += sol.nfev
+        else:
+            y = y0
+        N, U = y[:m] * scale / x.max(), y[m:] * scale / x.max()
+        if np.any(N < -1e-9 * N.max()):
+            raise RuntimeError(f"population balance in {label}: a number density went "
+                               f"negative ({N.min():.3g}); tighten rtol")
+        states.append(np.clip(N, 0.0, None))
+        u = np.clip(U, 0.0, None)
+        unbroken.append(u)
+        t += duration
+        times.append(t)
+        labels.append(label)
+    return LineState(x, np.array(times), tuple(labels), np.array(states), np.array(unbroken), nfev)

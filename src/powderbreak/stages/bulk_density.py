@@ -1,0 +1,91 @@
+"""Stage ``bulk_density``: packing of the size distribution and the bulk density along the
+line, with the occluded air released by broken particles (MODEL.md §8)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import packing as pk
+from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from . import STAGES
+
+
+@dataclass(frozen=True)
+class BulkDensityOptions:
+    packing_model: str = option("ouchiyama_tanaka", choices=tuple(pk.PACKING_MODELS))
+    monosized_packing: float = option(0.30, lower=0.0, upper=0.74, lower_open=True,
+                                      doc="φ0 of one size (Ouchiyama–Tanaka); 0.30 puts the "
+                                      "inlet near 340 kg/m³, an assumption of this scene")
+    residual_packing: float = option(0.64, lower=0.0, upper=0.74, lower_open=True,
+                                     doc="β of each class (de Larrard)")
+    compaction_index: float = option(4.1, lower=0.0, lower_open=True, doc="K: 4.1 poured, 4.75 vibrated")
+    solid_density: float = option(1450.0, lower=0.0, lower_open=True, unit="kg/m³")
+    occluded_air: float = option(2e-4, lower=0.0, unit="m³/kg", doc="v_oa, 20 mL/100 g")
+    cohesion: bool = option(False, doc="apply the Bond-number porosity correction for fines")
+    cohesion_m: float = option(1.0, lower=0.0, lower_open=True)
+    cohesion_n: float = option(0.25, lower=0.0, lower_open=True)
+
+
+def _phi(o, diameters, number):
+    if o.packing_model == "de_larrard":
+        phi = pk.packing_fraction("de_larrard", diameters, number, residual=o.residual_packing,
+                                  compaction=o.compaction_index)
+    else:
+        phi = pk.packing_fraction("ouchiyama_tanaka", diameters, number,
+                                  monosized=o.monosized_packing)
+    if o.cohesion:
+        vol = number * diameters**3
+        bo = float(np.sum(vol * pk.bond_number(diameters, o.solid_density)) / vol.sum())
+        phi = 1.0 - float(pk.cohesive_porosity(1.0 - phi, bo, o.cohesion_m, o.cohesion_n))
+    return phi
+
+
+def run(ctx) -> StageResult:
+    o = ctx.options
+    state = ctx.inputs["psd_evolution"]
+    d = 2 * ctx.radii
+    phi = np.array([_phi(o, d, n) for n in state.number])
+    rho_p = pk.particle_density(o.solid_density, o.occluded_air, state.broken_fraction())
+    rho_b = phi * rho_p
+    res = StageResult(outputs={"bulk_density": rho_b})
+    q = res.quantities
+    q["inlet_bulk_density"] = Quantity(float(rho_b[0]), "kg/m³", "bulk density at the inlet")
+    q["outlet_bulk_density"] = Quantity(float(rho_b[-1]), "kg/m³", "bulk density at the outlet")
+    q["bulk_density_change"] = Quantity(float(rho_b[-1] - rho_b[0]), "kg/m³", "outlet − inlet")
+    q["bulk_density_change_percent"] = Quantity(float(100 * (rho_b[-1] / rho_b[0] - 1)), "%",
+                                                "relative change")
+    q["packing_change_percent"] = Quantity(float(100 * (phi[-1] / phi[0] - 1)), "%",
+                                           "of which from the packing fraction")
+    res.tables["bulk_density"] = Table({"segment": list(state.labels), "packing_fraction": phi,
+                                        "particle_density": rho_p, "bulk_density": rho_b},
+                                       {"particle_density": "kg/m³", "bulk_density": "kg/m³"},
+                                       "packing fraction, particle density and bulk density")
+    # Oracle: with nothing broken the particle density is 1/(1/ρ_s + v_oa) (MODEL.md §8).
+    res.checks.append(Check("ρ_p,0 = 1/(1/ρ_s + v_oa)", abs(rho_p[0] * (1 / o.solid_density + o.occluded_air) - 1)
+                            if state.broken_fraction()[0] == 0 else 0.0, 1e-12))
+    res.notes.append(f"Bulk density {rho_b[0]:.4g} → {rho_b[-1]:.4g} kg/m³ "
+                     f"({100 * (rho_b[-1] / rho_b[0] - 1):+.3g} %): packing "
+                     f"{100 * (phi[-1] / phi[0] - 1):+.3g} %, particle density (occluded air "
+                     f"released) {100 * (rho_p[-1] / rho_p[0] - 1):+.3g} %.")
+    return res
+
+
+def figures(result, ctx):
+    from ._plot import figure
+    state = ctx.inputs["psd_evolution"]
+    rho = result.outputs["bulk_density"]
+    fig, ax = figure()
+    ax.plot(range(len(rho)), rho, "o-")
+    ax.set_xticks(range(len(rho)), state.labels, rotation=45, ha="right", fontsize=7)
+    ax.set_ylabel("bulk density (kg/m³)")
+    return [FigureSpec("bulk_density", "Bulk density at the inlet and after each segment.", fig)]
+
+
+STAGES.register("bulk_density", Stage(
+    name="bulk_density", description="bulk density along the line", run=run, figures=figures,
+    requires=("psd_evolution",), provides=("bulk_density",), options=BulkDensityOptions,
+    references=("Ouchiyama & Tanaka, Ind. Eng. Chem. Fundam. 23 (1984) 490",
+                "de Larrard, Concrete Mixture Proportioning, E & FN Spon (1999)",
+                "Yu, Bridgwater & Burbidge / Yu et al., Powder Technol. 130 (2003) 70")))

@@ -1,0 +1,69 @@
+"""Stage ``inlet_psd``: the size distribution entering the line and the particle number
+density from the solids volume fraction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import psd
+from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, option
+from . import STAGES
+
+
+@dataclass(frozen=True)
+class InletPsdOptions:
+    distribution: str = option("lognormal", choices=("lognormal", "rosin_rammler", "csv"))
+    median_diameter: float = option(2e-4, lower=0.0, lower_open=True, unit="m",
+                                    doc="lognormal: volume median diameter")
+    geometric_std: float = option(1.6, lower=1.0, lower_open=True, doc="lognormal: σ_g")
+    characteristic_diameter: float = option(2.5e-4, lower=0.0, lower_open=True, unit="m",
+                                            doc="Rosin–Rammler d63")
+    spread: float = option(2.5, lower=0.0, lower_open=True, doc="Rosin–Rammler n")
+    csv_file: str = option("", doc="laser-diffraction CSV (size_um, volume_percent or "
+                           "cumulative_percent)")
+    solids_volume_fraction: float = option(0.01, lower=0.0, upper=0.6, lower_open=True,
+                                           doc="volume fraction of solids in the pipe")
+
+
+@dataclass(frozen=True)
+class SizeDistribution:
+    """Number density per bin N_i (1/m³) on the scene radii (m), and volume fractions."""
+
+    radii: np.ndarray
+    number: np.ndarray
+    volume_fraction: np.ndarray
+
+
+def run(ctx) -> StageResult:
+    o = ctx.options
+    a = ctx.radii
+    if o.distribution == "lognormal":
+        y = psd.lognormal_volume(a, o.median_diameter, o.geometric_std)
+    elif o.distribution == "rosin_rammler":
+        y = psd.rosin_rammler_volume(a, o.characteristic_diameter, o.spread)
+    else:
+        y = psd.read_laser_diffraction(o.csv_file, a)
+    number = psd.number_from_volume(a, y, o.solids_volume_fraction)
+    res = StageResult(outputs={"inlet_psd": SizeDistribution(a, number, y / y.sum())})
+    d43, d50 = psd.mean_diameters(a, number)
+    res.quantities["inlet_d43"] = Quantity(d43, "m", "D[4,3] at the inlet")
+    res.quantities["inlet_d50"] = Quantity(d50, "m", "volume median diameter at the inlet")
+    res.quantities["number_density"] = Quantity(float(number.sum()), "1/m³",
+                                                "particle number density in the pipe")
+    lost = 1.0 - float(y.sum())
+    if lost > 0.01:
+        res.warnings.append(f"{100 * lost:.1f} % of the inlet volume lies outside the size grid "
+                            f"[{a[0]:.3g}, {a[-1]:.3g}] m and is left out")
+    res.tables["inlet_psd"] = Table({"radius": a, "volume_fraction": y / y.sum(),
+                                     "number_density": number},
+                                    {"radius": "m", "number_density": "1/m³"},
+                                    "size distribution at the inlet")
+    return res
+
+
+STAGES.register("inlet_psd", Stage(
+    name="inlet_psd", description="size distribution at the inlet", run=run,
+    provides=("inlet_psd",), options=InletPsdOptions,
+    references=("Rosin & Rammler, J. Inst. Fuel 7 (1933) 29",)))

@@ -1,0 +1,117 @@
+"""Stage ``psd_evolution``: the size distribution along the conveying line, from the
+breakage population balance with the collision selection rate (MODEL.md §8)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import population as pb
+from .. import psd
+from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from . import STAGES
+
+
+@dataclass(frozen=True)
+class PsdEvolutionOptions:
+    fragments: str = option("binary_uniform", choices=tuple(pb.FRAGMENTS))
+    fragment_number: float = option(4.0, lower=1.0, lower_open=True, doc="Diemer–Olson ν")
+    fragment_shape: float = option(2.0, lower=0.0, lower_open=True, doc="Diemer–Olson m")
+    austin_phi: float = option(0.5, lower=0.0, upper=1.0)
+    austin_gamma: float = option(1.5, lower=1.0, lower_open=True)
+    austin_beta: float = option(3.0, lower=1.0, lower_open=True)
+    rtol: float = option(1e-6, lower=1e-12, upper=1e-2)
+
+
+def _fragments(o):
+    if o.fragments == "diemer_olson":
+        return pb.diemer_olson(o.fragment_number, o.fragment_shape)
+    if o.fragments == "austin":
+        return pb.austin(o.austin_phi, o.austin_gamma, o.austin_beta)
+    return pb.FRAGMENTS[o.fragments]()
+
+
+def run(ctx) -> StageResult:
+    o, p = ctx.options, ctx.params
+    bends = {b.curvature: b for b in ctx.inputs["fracture_rate"]}
+    inlet = ctx.inputs["inlet_psd"]
+    a = ctx.radii
+    x = 4.0 / 3.0 * np.pi * a**3
+    segments, kinds = [], []
+    n_bend = 0
+    for seg in p.line.segments:
+        if seg.kind == "bend":
+            n_bend += 1
+            label = f"bend {n_bend}"
+        else:
+            label = f"straight {len(segments) + 1 - n_bend}"
+        segments.append((label, seg.length / p.conditions.particle_speed))
+        kinds.append(bends.get(seg.curvature) if seg.kind == "bend" else None)
+
+    def selection(k, N):
+        b = kinds[k]
+        return np.zeros_like(N) if b is None else b.statistics.selection_rate(N) + b.wall_rate
+
+    def jacobian(k, N):
+        b = kinds[k]
+        return np.zeros((len(N), len(N))) if b is None else b.statistics.kernel * b.statistics.breakage
+
+    state = pb.integrate(x, inlet.number, _fragments(o), selection, segments, rtol=o.rtol,
+                         jacobian=jacobian)
+    res = StageResult(outputs={"psd_evolution": state})
+    d = [psd.mean_diameters(a, n) for n in state.number]
+    d43, d50 = np.array(d).T
+    q = res.quantities
+    q["outlet_d43"] = Quantity(float(d43[-1]), "m", "D[4,3] at the outlet")
+    q["outlet_d50"] = Quantity(float(d50[-1]), "m", "d50 at the outlet")
+    q["d43_change"] = Quantity(float(d43[-1] / d43[0] - 1), "–", "relative change of D[4,3]")
+    q["broken_fraction"] = Quantity(float(state.broken_fraction()[-1]), "–",
+                                    "volume fraction broken at least once at the outlet")
+    mass_drift = float(abs(state.volume[-1] / state.volume[0] - 1))
+    res.checks.append(Check("solids volume conserved through the line", mass_drift, 1e-10))
+    res.tables["line"] = Table({"segment": list(state.labels), "time": state.times, "d43": d43,
+                                "d50": d50, "broken_fraction": state.broken_fraction()},
+                               {"time": "s", "d43": "m", "d50": "m"},
+                               "size statistics at the inlet and after each segment")
+    res.extras["d"] = (d43, d50)
+    res.notes.append(f"D[4,3] goes from {d43[0] * 1e6:.4g} µm to {d43[-1] * 1e6:.4g} µm "
+                     f"({100 * (d43[-1] / d43[0] - 1):+.3g} %); "
+                     f"{100 * state.broken_fraction()[-1]:.3g} % of the volume has broken.")
+    return res
+
+
+def figures(result, ctx):
+    from ._plot import figure
+    state = result.outputs["psd_evolution"]
+    a = ctx.radii
+    edges = psd.bin_edges(a) * 2e6
+    dlog = np.diff(np.log10(edges))
+    fig, ax = figure()
+    keep = [0] + [i for i, lab in enumerate(state.labels) if lab.startswith("bend")] + [len(state.labels) - 1]
+    for i in dict.fromkeys(keep):
+        vol = state.number[i] * state.pivots
+        ax.semilogx(2e6 * a, vol / vol.sum() / dlog, label=state.labels[i] if i else "inlet")
+    ax.set_xlabel("particle diameter (µm)")
+    ax.set_ylabel("volume density q3 (per decade)")
+    ax.legend(fontsize=8)
+    d43, d50 = result.extras["d"]
+    fig2, ax2 = figure()
+    ax2.plot(range(len(state.labels)), d43 * 1e6, "o-", label="D[4,3]")
+    ax2.plot(range(len(state.labels)), d50 * 1e6, "s-", label="d50")
+    ax2.set_xticks(range(len(state.labels)), state.labels, rotation=45, ha="right", fontsize=7)
+    ax2.set_ylabel("diameter (µm)")
+    ax2.legend()
+    return [FigureSpec("psd_along_line", "Volume size distribution at the inlet, after each bend "
+                       "and at the outlet.", fig),
+            FigureSpec("diameters_along_line", "D[4,3] and d50 along the line.", fig2)]
+
+
+STAGES.register("psd_evolution", Stage(
+    name="psd_evolution", description="size distribution along the line (population balance)",
+    run=run, figures=figures, requires=("fracture_rate", "inlet_psd"),
+    provides=("psd_evolution",), options=PsdEvolutionOptions,
+    references=("Kumar & Ramkrishna, Chem. Eng. Sci. 51 (1996) 1311 (fixed pivot)",
+                "Ziff & McGrady, J. Phys. A 18 (1985) 3027",
+                "Diemer & Olson, Chem. Eng. Sci. 57 (2002) 2211",
+                "Austin & Luckie, Powder Technol. 5 (1972) 215")))
