@@ -110,6 +110,6 @@ def mean_diameters(radii, number):
     n = np.asarray(number, float)
     d43 = float(np.sum(n * d**4) / np.sum(n * d**3))
     vol = n * d**3
-    cum = np.cumsum(vol) / vol.sum()
-    d50 = float(np.exp(np.interp(0.5, cum, np.log(d))))
+    cum = np.concatenate([[0.0], np.cumsum(vol) / vol.sum()])     # at the bin edges
+    d50 = float(np.exp(np.interp(0.5, cum, np.log(2 * bin_edges(radii)))))
     return d43, d50

@@ -1,0 +1,132 @@
+"""The fixed-pivot breakage equation against Ziff & McGrady, factorised nonlinear kernels,
+conservation, and fragment counts."""
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from powderbreak import population as pb
+
+T = 1.0
+
+
+def grid(n, lo=1e-4, hi=40.0):
+    edges = np.geomspace(lo, hi, n + 1)
+    return edges, np.sqrt(edges[1:] * edges[:-1])
+
+
+def exponential_start(edges, scale=1.0):
+    return scale * (np.exp(-edges[:-1]) - np.exp(-edges[1:]))
+
+
+def run(x, n0, S, t=T, fragments=None):
+    return pb.integrate(x, n0, fragments or pb.binary_uniform(), S, [("t", t)], rtol=1e-10)
+
+
+def order(errors, sizes):
+    return -np.polyfit(np.log(sizes), np.log(errors), 1)[0]
+
+
+def test_ziff_mcgrady_1_linear_rate_exponential_start():
+    """S = x, n0 = e^{-x}: M0 = 1 + t, M1 = 1."""
+    errors, sizes = [], [25, 50, 100]
+    for n in sizes:
+        edges, x = grid(n)
+        st = run(x, exponential_start(edges), lambda k, N, x=x: x)
+        exact = (1 + T) * (np.exp(-(1 + T) * edges[0]) - np.exp(-(1 + T) * edges[-1]))
+        errors.append(abs(st.number[-1].sum() / exact - 1))
+        assert abs(st.volume[-1] / st.volume[0] - 1) < 1e-12
+    assert order(errors, sizes) > 1.8 and errors[-1] < 1e-3
+
+
+def _monodisperse(rate, density, L, sizes=(20, 40, 80)):
+    """Density at the pivots (number per pivot cell) against the continuous part of the
+    exact solution, away from the ends; and the survivors at L, exactly e^{−S(L) t}."""
+    errors = []
+    for n in sizes:
+        edges, x = grid(n, 1e-8, L * 1.0001)
+        x[-1] = L
+        n0 = np.zeros(n)
+        n0[-1] = 1.0
+        st = pb.integrate(x, n0, pb.binary_uniform(), lambda k, N, x=x: rate(x), [("t", T)],
+                          rtol=1e-11)
+        assert st.unbroken[-1][-1] == pytest.approx(np.exp(-rate(L) * T), rel=1e-8)
+        mid = np.sqrt(x[1:] * x[:-1])
+        width = np.diff(np.concatenate([[x[0] ** 2 / mid[0]], mid, [L]]))
+        cont = st.number[-1].copy()
+        cont[-1] -= st.unbroken[-1][-1]
+        sel = slice(n // 4, n - 2)
+        errors.append(np.max(np.abs(cont[sel] / width[sel] / density(x[sel]) - 1)))
+    return errors, sizes
+
+
+def test_ziff_mcgrady_2_linear_rate_monodisperse_start():
+    """S = x, n0 = δ(x − L): n = e^{-Lt} δ(x − L) + [2t + t²(L − x)] e^{-xt}; second order."""
+    L = 1.0
+    errors, sizes = _monodisperse(lambda x: x, lambda y: (2 * T + T**2 * (L - y)) * np.exp(-y * T), L)
+    assert order(errors, sizes) > 1.8 and errors[-1] < 0.01
+
+
+def test_ziff_mcgrady_3_quadratic_rate_exponential_start():
+    """S = x², n0 = e^{-x}: n = [1 + 2t(1 + x)] e^{-tx² − x}."""
+    errors, sizes = [], [25, 50, 100]
+    for n in sizes:
+        edges, x = grid(n)
+        st = run(x, exponential_start(edges), lambda k, N, x=x: x**2)
+        exact, _ = quad(lambda y: (1 + 2 * T * (1 + y)) * np.exp(-T * y * y - y), edges[0], edges[-1])
+        errors.append(abs(st.number[-1].sum() / exact - 1))
+    assert order(errors, sizes) > 1.8 and errors[-1] < 2e-3
+
+
+def test_ziff_mcgrady_4_quadratic_rate_monodisperse_start():
+    """S = x², n0 = δ(x − L): n = e^{-tL²} δ(x − L) + 2tL e^{-tx²}; second order."""
+    L = 1.0
+    errors, sizes = _monodisperse(lambda x: x**2, lambda y: 2 * T * L * np.exp(-T * y * y), L)
+    assert order(errors, sizes) > 1.8 and errors[-1] < 0.01
+
+
+def test_factorised_nonlinear_kernels():
+    """K(x, y) = S(x) g(y): g = y gives n(x, t) = n_lin(x, M1 t); g = 1, S = x, n0 = e^{-x}
+    gives n = e^{2t} exp(−x e^t), so M0 = e^t."""
+    edges, x = grid(80)
+    n0 = exponential_start(edges, 2.0)                       # M1 = 2
+    st = run(x, n0, lambda k, N, x=x: x * (N @ x))
+    m1 = n0 @ x                     # the discrete M1 ≈ 2, conserved exactly by the scheme
+    lin = run(x, n0, lambda k, N, x=x: x, t=m1 * T)
+    np.testing.assert_allclose(st.number[-1], lin.number[-1], rtol=1e-6)
+    n1 = exponential_start(edges)
+    t = 0.5
+    st1 = run(x, n1, lambda k, N, x=x: x * N.sum(), t=t)
+    exact, _ = quad(lambda y: np.exp(2 * t) * np.exp(-y * np.exp(t)), edges[0], edges[-1])
+    assert st1.number[-1].sum() == pytest.approx(exact, rel=2e-3)
+
+
+def test_mass_conserved_through_twenty_bends():
+    rng = np.random.default_rng(3)
+    edges, x = grid(60, 1e-3, 10.0)
+    K = rng.uniform(0, 1, (60, 60))
+    K = K + K.T
+    segs = [(f"bend {i}", 0.3) for i in range(20)]
+    st = pb.integrate(x, exponential_start(edges), pb.diemer_olson(4.0, 2.0),
+                      lambda k, N: (K * x[:, None]) @ N, segs, rtol=1e-8,
+                      jacobian=lambda k, N: K * x[:, None])
+    drift = np.abs(st.volume / st.volume[0] - 1)
+    assert drift.max() < 1e-12
+    assert np.all(st.number >= 0)
+    assert st.broken_fraction()[-1] > st.broken_fraction()[1] > 0
+
+
+@pytest.mark.parametrize("frag, number", [(pb.binary_equal(), 2.0), (pb.binary_uniform(), 2.0),
+                                          (pb.diemer_olson(5.0, 2.0), 5.0)])
+def test_fragments_per_event(frag, number):
+    _, x = grid(120, 1e-9, 1.0)
+    eta = pb.fixed_pivot_matrix(x, frag)
+    k = len(x) - 1                        # a parent far above the grid's lower end
+    assert eta[:, k].sum() == pytest.approx(number, rel=1e-6)
+    assert eta[:, k] @ x == pytest.approx(x[k], rel=1e-12)      # volume of the fragments
+
+
+def test_austin_volume_is_conserved():
+    _, x = grid(80, 1e-8, 1.0)
+    eta = pb.fixed_pivot_matrix(x, pb.austin(0.5, 1.5, 3.0))
+    np.testing.assert_allclose(eta.T @ x, x, rtol=1e-10)
