@@ -15,7 +15,8 @@ are (the report's (6.3), garbled in print, corrected in MODEL.md §6)
 
 and the selection rate (fractures per particle and second) is S(a) = F(a)/(N n(a)). For a
 sharp threshold P_b = H(E − E_c) the inner integral is max(0, 1 − E_c/(f E_max)) exactly;
-otherwise Gauss–Legendre quadrature in s.
+the Weibull and Vogel–Peukert models have closed forms too ((1/E)∫0^E P de, an incomplete
+gamma function and an exponential); Gauss–Legendre quadrature in s is the generic route.
 """
 
 from __future__ import annotations
@@ -89,6 +90,12 @@ class BreakageModel:
     def probability(self, energy, radii, masses, critical=None):
         return BREAKAGE_MODELS[self.name][0](energy, radii, masses, critical, **self.parameters)
 
+    def mean_probability(self, energy, radii, masses):
+        """∫0^1 P(E(1 − s)) ds = (1/E)∫0^E P de in closed form, or ``None`` where the model
+        has none (then Gauss–Legendre quadrature in s is used)."""
+        exact = BREAKAGE_MODELS[self.name][2]
+        return None if exact is None else exact(energy, radii, masses, **self.parameters)
+
     @property
     def sharp(self) -> bool:
         return self.name == "threshold"
@@ -112,15 +119,41 @@ def _vogel_peukert(energy, radii, masses, critical, f_mat, x_w_min, impacts=1):
     return np.clip(1.0 - np.exp(-f_mat * size * impacts * (w - x_w_min / size)), 0.0, 1.0)
 
 
+def _weibull_mean(energy, radii, masses, median_energy, reference_radius, modulus,
+                  size_exponent):
+    """(1/E) ∫0^E P de exactly: 1 − Γ(1/m) P(1/m, c E^m)/(m c^{1/m} E), c = ln2/E50^m."""
+    from scipy.special import gamma, gammainc
+    e50 = (median_energy * (np.asarray(radii) / reference_radius) ** size_exponent)[:, None]
+    c = np.log(2.0) / e50**modulus
+    k = 1.0 / modulus
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = 1.0 - gamma(k) * gammainc(k, c * energy**modulus) / (modulus * c**k * energy)
+    return np.where(energy > 0, out, 0.0)
+
+
+def _vogel_peukert_mean(energy, radii, masses, f_mat, x_w_min, impacts=1):
+    """(1/E) ∫0^E P de exactly, with e_min = m x W_min / x and rate f_Mat x k / m per joule."""
+    size = 2.0 * np.asarray(radii)[:, None]
+    mass = np.asarray(masses)[:, None]
+    e_min = mass * x_w_min / size
+    rate = f_mat * size * impacts / mass
+    over = np.clip(energy - e_min, 0.0, None)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = (over + np.expm1(-rate * over) / rate) / energy
+    return np.where(energy > 0, out, 0.0)
+
+
 BREAKAGE_MODELS: Registry = Registry("breakage model")
 BREAKAGE_MODELS.register("threshold", (_threshold, "sharp threshold at the critical energy, "
-                                       "Hertz (5.8) or its finite-element correction"))
+                                       "Hertz (5.8) or its finite-element correction", None))
 BREAKAGE_MODELS.register("weibull", (_weibull, "Weibull strength with a size effect: "
                                      "P = 1 − exp(−ln2 (E/E50)^m), E50 ∝ a^q (Weibull 1951; "
-                                     "Tavares & King, Int. J. Miner. Process. 54 (1998) 1)"))
+                                     "Tavares & King, Int. J. Miner. Process. 54 (1998) 1)",
+                                     _weibull_mean))
 BREAKAGE_MODELS.register("vogel_peukert", (_vogel_peukert, "Vogel & Peukert, Powder Technol. "
                                            "129 (2003) 101; Chem. Eng. Sci. 60 (2005) 5164: "
-                                           "P = 1 − exp(−f_Mat x k (W_m,kin − W_m,min))"))
+                                           "P = 1 − exp(−f_Mat x k (W_m,kin − W_m,min))",
+                                           _vogel_peukert_mean))
 
 _DEFAULT_PARAMETERS = {
     "threshold": {},
@@ -174,7 +207,7 @@ class CollisionStatistics:
 
 
 def collision_statistics(radii, drift, density, critical_energy=None, model=None,
-                         split="mass", quadrature=16, compliance=None) -> CollisionStatistics:
+                         split="mass", quadrature=0, compliance=None) -> CollisionStatistics:
     """Build the pair quantities of the module docstring.
 
     Parameters
@@ -183,7 +216,8 @@ def collision_statistics(radii, drift, density, critical_energy=None, model=None
     critical_energy : E_c (J) per pair (n, n), needed by the sharp threshold.
     model : a :class:`BreakageModel` (default the sharp threshold).
     split : 'mass' (the report's), 'equal' or 'compliance'.
-    quadrature : Gauss–Legendre points in s for smooth models.
+    quadrature : 0 (default) for the models' closed-form inner integral (1/E)∫0^E P de, or
+        a number of Gauss–Legendre points in s (the generic route, and a cross-check).
     """
     a = np.asarray(radii, float)
     v = np.asarray(drift, float)
@@ -203,10 +237,12 @@ def collision_statistics(radii, drift, density, critical_energy=None, model=None
         with np.errstate(divide="ignore", invalid="ignore"):
             integral = np.where(received > 0, np.clip(1.0 - ec / received, 0.0, 1.0), 0.0)
     else:
-        s, w = np.polynomial.legendre.leggauss(quadrature)
-        s, w = 0.5 * (s + 1.0), 0.5 * w
-        energies = received[..., None] * (1.0 - s)
-        integral = model.probability(energies, a, masses) @ w
+        integral = None if quadrature else model.mean_probability(received, a, masses)
+        if integral is None:
+            s, w = np.polynomial.legendre.leggauss(quadrature or 16)
+            s, w = 0.5 * (s + 1.0), 0.5 * w
+            energies = received[..., None] * (1.0 - s)
+            integral = model.probability(energies, a, masses) @ w
     return CollisionStatistics(a, K, e_max, f, integral)
 
 

@@ -57,7 +57,9 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     assert s["scene"] == "infant_formula"
     assert [x["name"] for x in s["stages_run"]] == ["flow", "drift", "wall_impact", "hertz",
                                                     "energy_regime", "stress_depth",
-                                                    "corrected_energy"]
+                                                    "corrected_energy", "inlet_psd",
+                                                    "fracture_rate", "psd_evolution",
+                                                    "bulk_density"]
     assert all(c["passed"] for c in s["checks"]) and len(s["checks"]) >= 6
     r = s["results"]
     assert r["flow"]["reynolds_number"]["value"] == pytest.approx(1.989e4, rel=1e-3)
@@ -69,7 +71,8 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     html = (out / "report.html").read_text()
     for fig in s["figures"]:
         assert (out / fig).stat().st_size > 1000 and f'src="{fig}"' in html
-    assert len(s["figures"]) == 13
+    assert len(s["figures"]) == 17
+    assert "bulk_density_change_percent" in r["bulk_density"]
     # the corrected critical energy of Table 3's hollow particles is close to the solid one
     c = r["corrected_energy"]
     assert c["correction_pressure"]["value"] / c["correction_pressure_solid"]["value"] == \

@@ -100,3 +100,15 @@ def test_bad_inputs():
         co.breakage_model("weibull", shape=3)
     with pytest.raises(ValueError, match="breakage model = 'weibul'"):
         co.breakage_model("weibul")
+
+
+@pytest.mark.parametrize("name, kw", [("weibull", dict(median_energy=3e-12, modulus=1.5)),
+                                      ("vogel_peukert", dict(f_mat=10.0, x_w_min=1e-4))])
+def test_closed_form_inner_integral_matches_quadrature(name, kw):
+    a, v, N, _ = problem(30)
+    model = co.breakage_model(name, **kw)
+    exact = co.collision_statistics(a, v, RHO, model=model).breakage
+    numeric = co.collision_statistics(a, v, RHO, model=model, quadrature=400).breakage
+    # the Vogel–Peukert integrand has a kink at W_min, which limits the quadrature to ~1e-7
+    np.testing.assert_allclose(exact, numeric, atol=1e-6)
+    assert exact.max() > 0.01

@@ -44,7 +44,8 @@ def test_builtin_plans():
     assert plan_scene(load_scene("critical_energy")).order == ("hertz",)
     full = plan_scene(load_scene("infant_formula")).order
     assert full == ("flow", "drift", "wall_impact", "hertz", "energy_regime", "stress_depth",
-                    "corrected_energy")
+                    "corrected_energy", "inlet_psd", "fracture_rate", "psd_evolution",
+                    "bulk_density")
     assert plan_scene(load_scene("hollow_particles")).order == ("hertz", "stress_depth",
                                                                "corrected_energy")
     assert plan_scene(load_scene("solid_sphere_check")).order == ("stress_depth", "fem_stress")
