@@ -234,7 +234,7 @@ def collision_statistics(radii, drift, density, critical_energy=None, model=None
         if critical_energy is None:
             raise ParameterError("the threshold model needs critical_energy (J) per pair")
         ec = np.broadcast_to(np.asarray(critical_energy, float), K.shape)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             integral = np.where(received > 0, np.clip(1.0 - ec / received, 0.0, 1.0), 0.0)
     else:
         integral = None if quadrature else model.mean_probability(received, a, masses)

@@ -177,6 +177,12 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
         y0 = np.concatenate([states[-1], u]) / scale * x.max()
         m = len(x)
 
+        S0 = np.asarray(selection(k, y0[:m] * scale / x.max()), float)
+        if S0.shape != x.shape or np.any(S0 < 0) or not np.all(np.isfinite(S0)):
+            raise ParameterError(f"segment {label!r}: the selection rate must be finite and ≥ 0 "
+                                 f"per pivot (got min {np.min(S0):.3g}); a negative rate would "
+                                 "create particles and drive number densities negative")
+
         def rhs(_, y, k=k):
             N, U = y[:m] * scale / x.max(), y[m:] * scale / x.max()
             S = selection(k, N)

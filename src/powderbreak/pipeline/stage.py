@@ -81,6 +81,7 @@ class StageResult:
     warnings: list[str] = field(default_factory=list)
     extras: dict[str, Any] = field(default_factory=dict)   # stage-internal data for figures
     files: dict[str, bytes] = field(default_factory=dict)  # extra files for the report folder
+    answers: dict[str, str] = field(default_factory=dict)  # question id -> answer in words
 
 
 @dataclass(frozen=True)

@@ -90,4 +90,16 @@ def to_html(blocks, title: str) -> str:
                         f"<figcaption>{html.escape(b.caption)}</figcaption></figure>")
     return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>{_CSS}</style></head>\n<body>\n"
-            + "\n".join(body) + "\n</body></html>\n")
+            + "\n".join(body) + f"\n{_SELF_CHECK}\n</body></html>\n")
+
+
+# After loading, the page records how many of its figures loaded (data-images-loaded /
+# data-images-total on <body>), so a headless browser can check the report.
+_SELF_CHECK = """<script>
+window.addEventListener("load", function () {
+  var imgs = Array.prototype.slice.call(document.images);
+  var ok = imgs.filter(function (i) { return i.complete && i.naturalWidth > 0; }).length;
+  document.body.setAttribute("data-images-total", imgs.length);
+  document.body.setAttribute("data-images-loaded", ok);
+});
+</script>"""

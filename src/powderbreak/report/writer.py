@@ -26,6 +26,21 @@ from .document import (Bullets, FigureBlock, Heading, Paragraph, TableBlock, to_
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "scikit-fem", "meshio", "tqdm")
 
+#: The source report's questions, in its order: id -> (question, figures that show the answer).
+QUESTIONS = {
+    "wall_impacts": ("Can collisions with the pipe wall break particles? (report §3)",
+                     ("wall_upsilon", "wall_impact_speed")),
+    "solid_sphere": ("Is it justified to treat the hollow particles as solid spheres? (report §5.2)",
+                     ("stress_depth", "hertz_axis_stress")),
+    "critical_energy": ("What is the critical energy, and its correction for hollow particles? "
+                        "(report §5.1, (5.8))", ("correction_map", "contact_force")),
+    "collisions": ("How many collisions break particles, and of which sizes? (report §6)",
+                   ("fracture_rate", "energy_regime")),
+    "bulk_density": ("How does the size distribution change, and by how much does the bulk "
+                     "density rise? (report §1, its aim)",
+                     ("psd_along_line", "diameters_along_line", "bulk_density")),
+}
+
 
 def fmt(value) -> str:
     """A number with 4 significant digits; other values as text."""
@@ -100,6 +115,7 @@ def summary(run, figure_files, table_files) -> dict:
                     "tolerance": c.tolerance, "rate": c.rate, "passed": c.passed}
                    for n in run.plan.order for c in run.results[n].checks],
         "notes": {n: run.results[n].notes for n in run.plan.order},
+        "answers": {q: a for n in run.plan.order for q, a in run.results[n].answers.items()},
         "warnings": {n: run.results[n].warnings for n in run.plan.order},
         "figures": figure_files,
         "files": [f for n in run.plan.order for f in run.results[n].files],
@@ -126,6 +142,21 @@ def _document(run, figures_by_stage, table_files) -> list:
                Paragraph(f"Particle radii: {scene.sizes.count} values from "
                          f"{fmt(scene.sizes.minimum)} m to {fmt(scene.sizes.maximum)} m "
                          "(geometric grid).")]
+    answers = {q: (n, run.results[n].answers[q]) for n in run.plan.order
+               for q in run.results[n].answers}
+    if answers:
+        blocks.append(Heading(2, "Answers to the source report's questions"))
+        files = {f for items in figures_by_stage.values() for f, _ in items}
+        for qid, (question, figs) in QUESTIONS.items():
+            if qid not in answers:
+                continue
+            stage, text = answers[qid]
+            shown = [f"{f}.png" for f in figs if f"{f}.png" in files]
+            blocks += [Heading(3, question), Paragraph(text + (f" (Figures: {', '.join(shown)}.)"
+                                                               if shown else ""))]
+            if shown:
+                blocks.append(FigureBlock(shown[0], next(c for items in figures_by_stage.values()
+                                                         for f, c in items if f == shown[0])))
     for name in run.plan.order:
         result, stage = run.results[name], STAGES[name]
         blocks.append(Heading(2, f"Stage {name}: {stage.description}"))

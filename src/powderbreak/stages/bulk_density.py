@@ -65,6 +65,15 @@ def run(ctx) -> StageResult:
     # Oracle: with nothing broken the particle density is 1/(1/ρ_s + v_oa) (MODEL.md §8).
     res.checks.append(Check("ρ_p,0 = 1/(1/ρ_s + v_oa)", abs(rho_p[0] * (1 / o.solid_density + o.occluded_air) - 1)
                             if state.broken_fraction()[0] == 0 else 0.0, 1e-12))
+    from ..psd import mean_diameters
+    d_in, d_out = (mean_diameters(ctx.radii, state.number[i])[0] for i in (0, -1))
+    res.answers["bulk_density"] = (
+        f"D[4,3] goes from {d_in * 1e6:.4g} to {d_out * 1e6:.4g} µm ({100 * (d_out / d_in - 1):+.3g} %) "
+        f"and {100 * state.broken_fraction()[-1]:.3g} % of the volume breaks; the bulk density "
+        f"goes from {rho_b[0]:.4g} to {rho_b[-1]:.4g} kg/m³, {rho_b[-1] - rho_b[0]:+.3g} kg/m³ "
+        f"({100 * (rho_b[-1] / rho_b[0] - 1):+.3g} %), of which packing "
+        f"{100 * (phi[-1] / phi[0] - 1):+.3g} % and the occluded air released "
+        f"{100 * (rho_p[-1] / rho_p[0] - 1):+.3g} %.")
     res.notes.append(f"Bulk density {rho_b[0]:.4g} → {rho_b[-1]:.4g} kg/m³ "
                      f"({100 * (rho_b[-1] / rho_b[0] - 1):+.3g} %): packing "
                      f"{100 * (phi[-1] / phi[0] - 1):+.3g} %, particle density (occluded air "

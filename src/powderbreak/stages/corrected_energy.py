@@ -91,6 +91,14 @@ def run(ctx) -> StageResult:
             f"check predicts. The solid sphere's own C = "
             f"{q['correction_pressure_solid'].value:.4f} measures the discretisation of the FE "
             "energy against (5.8).")
+        res.answers["critical_energy"] = (
+            f"Hertz (5.8) gives E_r = {float(hz.critical_energy(5e-5, 5e-5, mat)):.3g} J for two "
+            f"50 µm particles. The finite-element contact gives for the scene's hollow particles "
+            f"(t/a = {wall:g}) C = E_c/E_r = {q['correction_pressure'].value:.4f} with the report's "
+            f"criterion, {c_rel:.4f} × the solid sphere's: the correction is negligible for Table "
+            "3. It is not for thin walls or large σ_f/E* (the 5 % contour of the correction map); "
+            f"with von Mises = σ_f instead of p0 = σ_f the energy is "
+            f"{q['correction_von_mises'].value:.3g} × (5.8).")
     else:
         res.notes.append(f"σ_f/E* = {s:.3g} lies outside the correction table "
                          f"[{table.strengths[0]:.2g}, {table.strengths[-1]:.2g}]: no correction.")

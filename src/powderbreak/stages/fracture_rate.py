@@ -107,6 +107,17 @@ def run(ctx) -> StageResult:
                                                               max(np.sum(inlet.number * collisions), 1e-300)),
                                                         "–", "fraction of collisions that break a particle")
         dominant = a[b.wall_rate > S]
+        breaking = a[S > 0.01 * S.max()] if S.max() > 0 else np.array([])
+        res.answers["collisions"] = (
+            f"With the {model.name} model, {100 * q['breaking_fraction_of_collisions'].value:.3g} % "
+            f"of the collisions in a bend break a particle; the largest breakage rate is "
+            f"{S.max():.3g} per second" + (f" (radii {breaking.min() * 1e6:.3g}–"
+                                           f"{breaking.max() * 1e6:.3g} µm break at ≥ 1 % of it)"
+                                           if breaking.size else "")
+            + f"; {100 * q['breakage_per_bend'].value:.3g} % of the mass breaks per bend at the "
+            "inlet distribution. " + ("Wall impacts dominate for radii ≥ "
+                                      f"{dominant.min() * 1e6:.3g} µm." if dominant.size else
+                                      "Collisions between particles dominate at every size."))
         res.notes.append(("Wall impacts dominate the breakage for radii ≥ "
                           f"{dominant.min() * 1e6:.3g} µm." if dominant.size else
                           "Particle–particle collisions dominate the breakage at every size"

@@ -45,6 +45,12 @@ def run(ctx) -> StageResult:
         q[f"limit_t{t:g}"] = Quantity(lim, "a_c/t", f"a_c/t where hollow (t/a = {t:g}) and solid "
                                       f"differ by {100 * o.tolerance:g} % of p0 (nan: not reached)")
     res.notes += verdict(study, real_ac, own)
+    res.answers["solid_sphere"] = " ".join(
+        [n for n in res.notes if n.startswith("The particles")]
+        + [f"The 1 % von Mises depth is about {study.solid(min(c.contact_radius for c in study.cases if c.wall_thickness is None)).depths['von_mises'][0.01] / min(c.contact_radius for c in study.cases if c.wall_thickness is None):.3g} a_c "
+           "for a solid sphere, against √99 ≈ 10 a_c for |σ_z| (the report's cylinders reach "
+           "much deeper, (5.9))."]
+        + [n for n in res.notes if "stops holding" in n][:3])
     rows = {k: [] for k in ("wall_thickness", "contact_over_thickness", "contact_radius",
                             "vm_depth_10", "vm_depth_1", "sz_depth_10", "sz_depth_1",
                             "s1_depth_10", "s1_depth_1", "vm_depth_1_over_t", "difference",

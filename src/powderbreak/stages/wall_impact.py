@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import transport as tr
+from .. import hertz as hz
 from ..hertz import sphere_mass
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
 from . import STAGES
@@ -94,6 +95,19 @@ def run(ctx) -> StageResult:
     q["upsilon_one_radius"] = Quantity(float(crossing.min()) if crossing.size else float("nan"),
                                        "m", "smallest radius with Υ ≥ 1, case (i)")
     q["max_impact_speed"] = Quantity(float(speed.max()), "m/s", "largest computed normal impact speed")
+    e_wall = hz.critical_energy(ctx.radii, np.inf, mat)
+    top = int(np.argmax(energy))
+    soft = ctx.radii[(ups_i < 1.0)]
+    res.answers["wall_impacts"] = (
+        f"Υ (3.6) runs from {ups_i.min():.2g} to {ups_i.max():.2g} over radii "
+        f"{ctx.radii[0] * 1e6:.3g}–{ctx.radii[-1] * 1e6:.3g} µm. "
+        + (f"Below a ≈ {crossing.min() * 1e6:.3g} µm (Υ < 1) particles reach the wall at "
+           f"most at {speed[ups_i < 1].max():.2g} m/s: soft, as the report argues. Larger ones "
+           "cross the wall layer inertially: " if crossing.size else "Υ < 1 at every size: ")
+        + f"the hardest impact, a = {ctx.radii[top] * 1e6:.3g} µm at {speed[top]:.3g} m/s, "
+        f"carries ½mV² = {energy[top]:.3g} J, {energy[top] / e_wall[top]:.3g} times the Hertz "
+        "critical energy against a flat wall (5.8). Whether that breaks a particle depends on "
+        "the breakage model (stage fracture_rate).")
     slow = (ups_i < 0.05) & hit
     if o.solve and slow.any():
         qs = sc.speed_scale * tr.quasi_steady_impact_speed(ups_i, sc.epsilon, depth,

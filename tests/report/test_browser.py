@@ -1,0 +1,53 @@
+"""The HTML report in a real browser (headless Chromium): it renders, every figure loads, and
+the key numbers appear. Skipped, with the reason, only where no Chromium is installed
+(.ci/run installs Debian's package when it is missing)."""
+
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from powderbreak.report.writer import fmt
+
+REPORT = Path(__file__).parents[2] / "reports" / "infant_formula"
+BROWSER = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+pytestmark = pytest.mark.skipif(BROWSER is None, reason="no Chromium on this machine "
+                                "(.ci/run installs Debian's chromium package when apt works)")
+
+
+def rendered_dom(html: Path, tmp_path) -> str:
+    cmd = [BROWSER, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}",
+           "--virtual-time-budget=10000", "--dump-dom", html.resolve().as_uri()]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return out.stdout
+
+
+def test_committed_default_report_renders_with_all_figures(tmp_path):
+    summary = json.loads((REPORT / "summary.json").read_text())
+    dom = rendered_dom(REPORT / "report.html", tmp_path)
+    total = int(re.search(r'data-images-total="(\d+)"', dom).group(1))
+    loaded = int(re.search(r'data-images-loaded="(\d+)"', dom).group(1))
+    assert total == (REPORT / "report.html").read_text().count("<img ")
+    assert total >= len(summary["figures"]) > 10 and loaded == total
+    assert "Answers to the source report's questions" in dom
+    r = summary["results"]
+    for stage, key in (("hertz", "critical_energy_pair"), ("flow", "reynolds_number"),
+                       ("bulk_density", "outlet_bulk_density"),
+                       ("corrected_energy", "correction_pressure")):
+        assert fmt(r[stage][key]["value"]) in dom, (stage, key)
+
+
+def test_a_broken_figure_is_detected(tmp_path):
+    copy = tmp_path / "report"
+    shutil.copytree(REPORT, copy)
+    (copy / "flow_profiles.png").write_bytes(b"not a png")
+    dom = rendered_dom(copy / "report.html", tmp_path)
+    total = int(re.search(r'data-images-total="(\d+)"', dom).group(1))
+    loaded = int(re.search(r'data-images-loaded="(\d+)"', dom).group(1))
+    assert loaded < total
