@@ -1,6 +1,7 @@
 """The command line, called as main([...])."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -82,6 +83,17 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     for csv in s["tables"].values():
         assert (out / csv).read_text().count("\n") >= 2
     assert (out / "report.md").read_text().startswith("# powderbreak report: infant_formula")
+    # a fresh run reproduces the committed report's numbers (deterministic on one machine;
+    # 1e-6 relative leaves room for BLAS threading and library versions)
+    committed = json.loads((Path(__file__).parents[2] / "reports" / "infant_formula" /
+                            "summary.json").read_text())
+    for stage, quantities in committed["results"].items():
+        for key, q in quantities.items():
+            new = s["results"][stage][key]["value"]
+            if isinstance(q["value"], (int, float)) and not isinstance(q["value"], bool):
+                assert new == pytest.approx(q["value"], rel=1e-6, abs=1e-300), (stage, key)
+            else:
+                assert new == q["value"], (stage, key)
     # a second run comes from the cache
     assert main(["run", "--out", str(out), "--quiet"]) == 0
     s2 = json.loads((out / "summary.json").read_text())
@@ -106,3 +118,16 @@ def test_mesh_command_writes_a_mesh_a_scene_can_use(tmp_path, monkeypatch, capsy
     assert n_read > 0
     assert main(["mesh", "--contact-radius", "0.02", "--wall", "1.5"]) == 2
     assert "wall_thickness (t/a) = 1.5" in capsys.readouterr().err
+
+
+def test_convergence_command(tmp_path, capsys):
+    out = tmp_path / "conv"
+    assert main(["convergence", "--study", "transport", "--study", "population", "--repeats", "1",
+                 "--out", str(out)]) == 0
+    data = json.loads((out / "convergence.json").read_text())
+    assert set(data["studies"]) == {"transport", "population"}
+    errors = [r["error"] for r in data["studies"]["population"]["rows"]]
+    assert errors == sorted(errors, reverse=True)           # finer grids, smaller errors
+    assert (out / "convergence.png").stat().st_size > 1000
+    assert main(["convergence", "--repeats", "0", "--out", str(out)]) == 2
+    assert "--repeats 0: allowed 1 or more" in capsys.readouterr().err

@@ -10,9 +10,10 @@ import argparse
 import sys
 
 from ..errors import PowderbreakError
-from . import check, mesh, plan, run, scenes
+from . import check, convergence, mesh, plan, run, scenes
 
-COMMANDS = {"run": run, "plan": plan, "check": check, "scenes": scenes, "mesh": mesh}
+COMMANDS = {"run": run, "plan": plan, "check": check, "scenes": scenes, "mesh": mesh,
+            "convergence": convergence}
 
 
 class _Parser(argparse.ArgumentParser):

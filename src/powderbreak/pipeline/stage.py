@@ -121,6 +121,7 @@ class Stage:
     options: type = NoOptions
     references: tuple[str, ...] = ()
     version: str = "1"          # bump when the stage's results change, to invalidate caches
+    heavy_imports: tuple[str, ...] = ()   # optional heavy modules its run imports (skfem, …)
 
     def option_fields(self):
         return dataclasses.fields(self.options)

@@ -125,7 +125,36 @@ def summary(run, figure_files, table_files) -> dict:
     }
 
 
-def _document(run, figures_by_stage, table_files) -> list:
+def _convergence(target: Path):
+    """The convergence study next to the report folder (reports/convergence), if run."""
+    path = target.parent / "convergence" / "convergence.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8")), path.parent
+    except (OSError, ValueError):
+        return None, None
+
+
+def _convergence_blocks(run, convergence):
+    data, _ = convergence
+    ran = set(run.plan.order)
+    head = [Heading(2, "Error against run time")]
+    if data is None:
+        return head + [Paragraph("No convergence study found next to this report; run "
+                                 "`powderbreak convergence` (writes reports/convergence/) and "
+                                 "then this scene again to include it.")]
+    rows = [(name, r["knob"], fmt(r["seconds"]), fmt(r["error"]))
+            for name, study in data["studies"].items() if ran & set(study["stages"])
+            for r in study["rows"]]
+    if not rows:
+        return []
+    return head + [Paragraph(f"From the convergence study (median of {data['repeats']} runs per "
+                             "point) for the numerical kernels of the stages that ran: pick a "
+                             "resolution for the accuracy you need."),
+                   TableBlock(("kernel", "resolution", "seconds", "error"), tuple(rows)),
+                   FigureBlock("convergence.png", "Error against run time of the kernels.")]
+
+
+def _document(run, figures_by_stage, table_files, convergence=(None, None)) -> list:
     from ..stages import STAGES
     scene = run.scene
     params = scene.parameters
@@ -173,6 +202,7 @@ def _document(run, figures_by_stage, table_files) -> list:
         for tname in result.tables:
             blocks.append(Paragraph(f"Table {tname}: {result.tables[tname].description} "
                                     f"({table_files[f'{name}.{tname}']})"))
+    blocks += _convergence_blocks(run, convergence)
     checks = [(n, c) for n in run.plan.order for c in run.results[n].checks]
     if checks:
         blocks += [Heading(2, "Validation"),
@@ -224,10 +254,16 @@ def write_report(run, target: Path, figures) -> Path:
                 fname = f"{name}_{tname}.csv"
                 _write_table(tmp / fname, table)
                 table_files[f"{name}.{tname}"] = fname
+        convergence = _convergence(target)
+        relevant = convergence[0] is not None and any(
+            set(run.plan.order) & set(st["stages"]) for st in convergence[0]["studies"].values())
+        if relevant and (convergence[1] / "convergence.png").is_file():
+            shutil.copyfile(convergence[1] / "convergence.png", tmp / "convergence.png")
+            figure_files.append("convergence.png")
         (tmp / "summary.json").write_text(
             json.dumps(summary(run, figure_files, table_files), indent=2, ensure_ascii=False)
             + "\n", encoding="utf-8")
-        blocks = _document(run, figures_by_stage, table_files)
+        blocks = _document(run, figures_by_stage, table_files, convergence)
         (tmp / "report.md").write_text(to_markdown(blocks), encoding="utf-8")
         (tmp / "report.html").write_text(to_html(blocks, f"powderbreak: {run.scene.name}"),
                                          encoding="utf-8")

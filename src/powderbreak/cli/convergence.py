@@ -1,0 +1,26 @@
+"""``powderbreak convergence``: error against run time of the numerical kernels."""
+
+
+def add_parser(sub):
+    p = sub.add_parser("convergence", help="error against run time of the FE stress field, the "
+                       "contact solve, the transport ODE and the population balance")
+    p.add_argument("--out", default="reports/convergence", metavar="DIR")
+    p.add_argument("--repeats", type=int, default=3, help="runs per point (median)")
+    p.add_argument("--study", action="append", choices=("fe_stress", "contact", "transport",
+                                                         "population"),
+                   help="run only these (repeatable)")
+
+
+def execute(args) -> int:
+    from ..errors import PowderbreakError
+    from ..pipeline.runner import _progress_factory
+    from ..studies.convergence import STUDIES, run_convergence
+    if args.repeats < 1:
+        raise PowderbreakError(f"--repeats {args.repeats}: allowed 1 or more")
+    result = run_convergence(args.out, args.repeats, tuple(args.study or STUDIES),
+                             progress=_progress_factory(True))
+    for name, study in result.items():
+        best = min(study["rows"], key=lambda r: r["error"])
+        print(f"{name}: best error {best['error']:.2e} in {best['seconds']:.3g} s ({best['knob']})")
+    print(f"written to {args.out}/convergence.md")
+    return 0

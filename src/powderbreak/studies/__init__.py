@@ -1,0 +1,1 @@
+"""Studies that run the models at ladders of resolution: error against run time."""

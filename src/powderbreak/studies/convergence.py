@@ -1,0 +1,146 @@
+r"""Error against run time for the four numerical kernels a scene uses, so a user can pick a
+resolution for a needed accuracy:
+
+* ``fe_stress`` — the Hertz-loaded solid sphere (P2, graded), max shear on the axis against
+  the Huber value 0.310 p0 (ν = 0.3, a_c/a = 1e-4, where the finite-sphere effect is 1e-4);
+* ``contact`` — the sphere on a rigid plane, contact radius against Hertz at a_c/a = 0.01;
+* ``transport`` — the bend-transport ODE (a = 50 µm), exit state against a tight reference;
+* ``population`` — the fixed-pivot breakage equation, Ziff & McGrady's S = x, number at t = 1.
+
+Each point is the median of ``repeats`` runs. The result is a plain dict (also written as
+convergence.json), with a Markdown table and a log–log plot per study.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+STUDY_STAGES = {"fe_stress": ("fem_stress", "stress_depth"), "contact": ("corrected_energy",),
+                "transport": ("drift",), "population": ("psd_evolution",)}
+
+
+def _median_time(fn, repeats):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def fe_stress(repeats):
+    from ..fem.hertz_loading import HertzProblem
+    from ..fem.meshes import sphere_section
+    from ..fem.stress import smooth_peak
+    ac, rows = 1e-4, []
+    d = np.linspace(0, 2 * ac, 801)
+    for n in (2.0, 4.0, 8.0, 16.0):
+        def solve():
+            sol = HertzProblem(sphere_section((ac,), None, "half", elements_per_contact=n),
+                               0.3).solve(ac)
+            return sol.problem.n_dofs, smooth_peak(d, sol.axis_stress(d).max_shear(), 0.25 * ac)[0]
+        t, (dofs, value) = _median_time(solve, repeats)
+        rows.append({"knob": f"{n:g} elements per a_c ({dofs} unknowns)", "seconds": t,
+                     "error": abs(value / 0.310020 - 1)})
+    return rows
+
+
+def contact(repeats):
+    from .. import hertz as hz
+    from ..fem.contact import sphere_on_plane
+    ac, rows = 0.01, []
+    e_star = 1 / (1 - 0.3**2)
+    for n in (2.0, 4.0, 8.0, 16.0):
+        def solve():
+            st = sphere_on_plane((ac,), elements_per_contact=n).solve(ac**2)
+            return st.contact_radius / float(hz.contact_radius(st.force, 1.0, e_star)) - 1
+        t, err = _median_time(solve, repeats)
+        rows.append({"knob": f"{n:g} elements per a_c", "seconds": t, "error": abs(err)})
+    return rows
+
+
+def transport(repeats):
+    from .. import transport as tr
+    args = (5e-5, 300.0, 1.81e-5, 0.05, 1.0, np.pi / 2, 0.75)
+    ref = tr.solve_bend_transport(*args, method="Radau", rtol=1e-12, atol=1e-15)
+    rows = []
+    for rtol in (1e-3, 1e-5, 1e-7, 1e-9):
+        t, traj = _median_time(lambda: tr.solve_bend_transport(*args, rtol=rtol, atol=rtol * 1e-3),
+                               repeats)
+        rows.append({"knob": f"rtol {rtol:.0e} ({traj.method})", "seconds": t,
+                     "error": abs(traj.xi[-1] - ref.xi[-1]) / abs(ref.xi[-1] - ref.xi[0])})
+    return rows
+
+
+def population(repeats):
+    from .. import population as pb
+    rows = []
+    for n in (25, 50, 100, 200):
+        edges = np.geomspace(1e-4, 40.0, n + 1)
+        x = np.sqrt(edges[1:] * edges[:-1])
+        start = np.exp(-edges[:-1]) - np.exp(-edges[1:])
+        t, st = _median_time(lambda: pb.integrate(x, start, pb.binary_uniform(),
+                                                  lambda k, N: x, [("t", 1.0)], rtol=1e-10),
+                             repeats)
+        exact = 2.0 * (np.exp(-2 * edges[0]) - np.exp(-2 * edges[-1]))
+        rows.append({"knob": f"{n} bins", "seconds": t, "error": abs(st.number[-1].sum() / exact - 1)})
+    return rows
+
+
+STUDIES = {"fe_stress": fe_stress, "contact": contact, "transport": transport,
+           "population": population}
+DESCRIPTIONS = {
+    "fe_stress": "FE stress (P2 graded): max-shear error against Huber, a_c/a = 1e-4",
+    "contact": "contact: a_c error against Hertz at the computed force, a_c/a = 0.01",
+    "transport": "bend transport ODE, a = 50 µm: relative exit error against rtol 1e-12",
+    "population": "population balance (fixed pivot): M0 error, Ziff–McGrady S = x, t = 1",
+}
+
+
+def run_convergence(out_dir="reports/convergence", repeats=3, studies=tuple(STUDIES),
+                    progress=lambda it, **kw: it) -> dict:
+    """Run the studies and write convergence.json, convergence.md and convergence.png."""
+    from ..report.writer import atomic_directory
+    result = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name in progress(studies, desc="convergence", unit="study"):
+            result[name] = {"description": DESCRIPTIONS[name], "stages": STUDY_STAGES[name],
+                            "rows": STUDIES[name](repeats)}
+    out_dir = Path(out_dir)
+    with atomic_directory(out_dir) as tmp:
+        (tmp / "convergence.json").write_text(json.dumps({"repeats": repeats, "studies": result},
+                                                         indent=2) + "\n")
+        lines = ["# Error against run time", "", f"Median of {repeats} runs per point.", ""]
+        for name, study in result.items():
+            lines += [f"## {study['description']}", "", "| resolution | seconds | error |",
+                      "|---|---|---|"]
+            lines += [f"| {r['knob']} | {r['seconds']:.4g} | {r['error']:.2e} |" for r in study["rows"]]
+            lines.append("")
+        (tmp / "convergence.md").write_text("\n".join(lines))
+        plot(result, tmp / "convergence.png")
+    return result
+
+
+def plot(result, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = len(result)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8), constrained_layout=True)
+    for ax, (name, study) in zip(np.atleast_1d(axes), result.items()):
+        rows = study["rows"]
+        ax.loglog([r["seconds"] for r in rows], [max(r["error"], 1e-16) for r in rows], "o-")
+        for r in rows:
+            ax.annotate(r["knob"].split(" (")[0], (r["seconds"], max(r["error"], 1e-16)), fontsize=6)
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("seconds (median)")
+        ax.set_ylabel("error")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
