@@ -10,10 +10,10 @@ import argparse
 import sys
 
 from ..errors import PowderbreakError
-from . import check, convergence, mesh, plan, run, scenes
+from . import check, convergence, mesh, plan, run, scenes, sweep
 
 COMMANDS = {"run": run, "plan": plan, "check": check, "scenes": scenes, "mesh": mesh,
-            "convergence": convergence}
+            "convergence": convergence, "sweep": sweep}
 
 
 class _Parser(argparse.ArgumentParser):

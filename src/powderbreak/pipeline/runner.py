@@ -134,6 +134,17 @@ def _figures(stage, result, ctx, cache, key) -> list[RenderedFigure]:
     return rendered
 
 
+def stage_keys(scene) -> dict:
+    """The cache key of every planned stage, computed without running anything."""
+    from ..stages import STAGES
+    keys, radii = {}, scene.sizes.radii()
+    for name in plan_scene(scene).order:
+        stage = STAGES[name]
+        upstream = sorted({keys[p] for p in _providers(stage, STAGES)})
+        keys[name] = cache_key(stage, scene.parameters, scene.options[name], radii, upstream)
+    return keys
+
+
 def _providers(stage, stages):
     return {other.name for other in stages.values()
             for out in other.provides if out in stage.requires}

@@ -27,6 +27,7 @@ suggesting a close match)::
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import re
@@ -75,6 +76,7 @@ class Scene:
     options: dict = field(hash=False)   # stage name -> options dataclass (all stages)
     overrides: dict = field(default_factory=dict, hash=False)   # as written, for the record
     source: str = "<string>"
+    raw: dict = field(default_factory=dict, hash=False, compare=False)   # the parsed TOML
 
 
 def _stages():
@@ -113,8 +115,14 @@ def parse_scene(text: str, source: str = "<string>", default_name: str = "scene"
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{source}: not valid TOML: {exc}") from None
+    return scene_from_data(data, source, default_name)
+
+
+def scene_from_data(data: dict, source: str = "<data>", default_name: str = "scene") -> Scene:
+    """Build a :class:`Scene` from parsed TOML data (a plain dict, as a sweep edits it)."""
     stages = _stages()
-    allowed = {"name", "description", "outputs", "figures", "parameters", "sizes", *stages}
+    allowed = {"name", "description", "outputs", "figures", "parameters", "sizes", "sweep",
+               *stages}
     _reject_unknown(data, allowed, "")
     name = _typed(data.get("name", default_name), str, "name")
     if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
@@ -128,9 +136,11 @@ def parse_scene(text: str, source: str = "<string>", default_name: str = "scene"
     sizes = _sizes(_typed(data.get("sizes", {}), dict, "sizes"), params)
     options = {s: _options(stages[s].options, _typed(data.get(s, {}), dict, s), s)
                for s in stages}
+    sweep = _typed(data.get("sweep", {}), dict, "sweep")
+    _reject_unknown(sweep, {"vary", "outputs"}, "sweep")
     return Scene(name=name, description=description, parameters=params, outputs=outputs,
                  figures=figures, sizes=sizes, options=options, overrides=overrides,
-                 source=source)
+                 source=source, raw=copy.deepcopy(data))
 
 
 # --- helpers -------------------------------------------------------------------------------

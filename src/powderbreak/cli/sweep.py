@@ -1,0 +1,67 @@
+"""``powderbreak sweep SCENE --vary KEY=V1,V2 … --output STAGE.QUANTITY …``: a parameter sweep
+on a local process pool (``--jobs N``) or a Dask cluster (``--dask local`` or
+``--scheduler ADDRESS``); writes sweep.csv and a plot to ``--out``."""
+
+import json
+import sys
+from pathlib import Path
+
+
+def add_parser(sub):
+    p = sub.add_parser("sweep", help="run a scene over a grid of parameter values")
+    p.add_argument("scene", help="built-in scene name or scene TOML file")
+    p.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2",
+                   help="dotted scene key and values (repeat for a product grid); default: the "
+                   "scene's [sweep] table")
+    p.add_argument("--output", action="append", default=[], metavar="STAGE.QUANTITY",
+                   help="result to tabulate (repeatable); default: the scene's [sweep] outputs")
+    p.add_argument("--jobs", type=int, default=1, help="local worker processes")
+    p.add_argument("--dask", choices=("local",), help="run on a Dask LocalCluster")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
+    p.add_argument("--out", metavar="DIR", help="default: reports/sweeps/<scene>")
+    p.add_argument("--cache-dir", metavar="DIR")
+
+
+def execute(args) -> int:
+    from ..errors import PowderbreakError
+    from ..pipeline.runner import _progress_factory
+    from ..scenes import load_scene
+    from ..sweep import dask_executor, parse_values, plot, run_sweep, write_table
+    scene = load_scene(args.scene)
+    sweep = scene.raw.get("sweep", {})
+    vary = {}
+    for item in args.vary:
+        key, eq, values = item.partition("=")
+        if not eq or not key or not values:
+            raise PowderbreakError(f"--vary {item!r}: expected KEY=V1,V2,…")
+        vary[key.strip()] = parse_values(values)
+    if not vary:
+        vary = {k: list(v) if isinstance(v, list) else [v] for k, v in sweep.get("vary", {}).items()}
+    outputs = args.output or list(sweep.get("outputs", []))
+    if not outputs:
+        raise PowderbreakError("sweep: name at least one --output STAGE.QUANTITY (or "
+                               "[sweep] outputs in the scene)")
+    if args.jobs < 1:
+        raise PowderbreakError(f"--jobs {args.jobs}: allowed 1 or more")
+    executor, close = (None, lambda: None)
+    if args.dask or args.scheduler:
+        executor, close = dask_executor(args.scheduler, max(args.jobs, 2))
+    try:
+        result = run_sweep(scene, vary, outputs, jobs=args.jobs, executor=executor,
+                           cache_dir=args.cache_dir, progress=_progress_factory(True))
+    finally:
+        close()
+    out = Path(args.out) if args.out else Path("reports") / "sweeps" / scene.name
+    write_table(result, out / "sweep.csv")
+    ok = [r for r in result.rows if not r["error"]]
+    if ok:
+        plot(result, outputs[0], out / "sweep.png")
+    (out / "sweep.json").write_text(json.dumps({"scene": scene.name, "vary": vary,
+                                                "outputs": outputs, "shared_stages": result.shared_stages,
+                                                "failed": [(r["variant"], r["error"]) for r in result.failed()]},
+                                               indent=2) + "\n")
+    print(f"{len(result.rows)} variants ({len(result.failed())} failed), shared stages computed "
+          f"once: {', '.join(result.shared_stages) or 'none'}; table in {out / 'sweep.csv'}")
+    for r in result.failed():
+        print(f"  variant {r['variant']} failed: {r['error']}", file=sys.stderr)
+    return 1 if len(result.failed()) == len(result.rows) else 0

@@ -1,0 +1,233 @@
+"""Parameter sweeps: many variants of a scene, on a local process pool or a Dask cluster.
+
+A sweep varies dotted keys of the scene file (``parameters.conditions.particle_speed``,
+``fracture_rate.vp_f_mat``, …) over lists of values; the product grid gives the variants, each
+a scene validated before anything runs. Stage results shared by several variants (same cache
+key) are computed once, first, and reach the workers through the shared disk cache. Results
+are gathered into one table, one row per variant in variant order, whichever executor ran
+them; a variant that fails is reported with its error and does not stop the others.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import itertools
+import math
+import os
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from .errors import PowderbreakError, SceneError
+from .scenes import scene_from_data
+
+
+def parse_values(text: str) -> list:
+    """'0.5,1,true,stokes' → [0.5, 1, True, 'stokes'] (TOML-like scalars)."""
+    out = []
+    for item in text.split(","):
+        item = item.strip()
+        if item in ("true", "false"):
+            out.append(item == "true")
+            continue
+        for kind in (int, float):
+            try:
+                out.append(kind(item))
+                break
+            except ValueError:
+                continue
+        else:
+            out.append(item)
+    return out
+
+
+def _assign(data: dict, key: str, value):
+    parts = key.split(".")
+    node = data
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+        if not isinstance(node, dict):
+            raise SceneError(f"sweep key {key!r}: {part!r} is not a table")
+    node[parts[-1]] = value
+
+
+@dataclass(frozen=True)
+class Variant:
+    index: int
+    assignments: dict
+    scene: object
+
+
+@dataclass
+class SweepResult:
+    """Rows in variant order: the assignments, the chosen outputs (value, unit) or an error."""
+
+    keys: tuple
+    outputs: tuple
+    rows: list = field(default_factory=list)
+    shared_stages: tuple = ()
+
+    def failed(self):
+        return [r for r in self.rows if r["error"]]
+
+
+def build_variants(scene, vary: dict) -> list[Variant]:
+    """The product grid of ``vary`` (key → values) over ``scene``, every variant validated;
+    an unknown key or a bad value raises :class:`SceneError` naming the variant."""
+    if not vary:
+        raise SceneError("sweep: give at least one key to vary")
+    keys = list(vary)
+    variants = []
+    for i, combo in enumerate(itertools.product(*(vary[k] for k in keys))):
+        data = copy.deepcopy(scene.raw)
+        assignments = dict(zip(keys, combo))
+        for key, value in assignments.items():
+            _assign(data, key, value)
+        data["name"] = f"{scene.name}-{i:03d}"
+        try:
+            variants.append(Variant(i, assignments, scene_from_data(data, f"sweep variant {i}")))
+        except SceneError as exc:
+            raise SceneError(f"sweep variant {i} ({', '.join(f'{k} = {v!r}' for k, v in assignments.items())}): {exc}") from None
+    return variants
+
+
+def _run_variant(data, index, assignments, outputs, cache_dir):
+    """Worker: run one variant (no report), return its row; never raises."""
+    from .pipeline import run_scene
+    row = {"variant": index, **{k: v for k, v in assignments.items()}, "error": ""}
+    try:
+        scene = scene_from_data(data, f"sweep variant {index}")
+        scene = replace(scene, figures=False)
+        run = run_scene(scene, cache_dir=cache_dir, progress=False, write=False)
+        for out in outputs:
+            stage, _, quantity = out.partition(".")
+            q = run.results[stage].quantities[quantity]
+            row[out] = q.value
+            row[f"{out} unit"] = q.unit
+    except Exception as exc:        # a failing variant is reported, not raised
+        row["error"] = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        row["traceback"] = traceback.format_exc(limit=3)
+    return row
+
+
+def _check_outputs(scene, outputs):
+    from .pipeline import plan_scene
+    from .stages import STAGES
+    plan = plan_scene(scene)
+    for out in outputs:
+        stage, dot, _ = out.partition(".")
+        if not dot or stage not in STAGES:
+            raise SceneError(f"sweep output {out!r}: expected '<stage>.<quantity>'")
+        if stage not in plan.order:
+            raise SceneError(f"sweep output {out!r}: stage {stage!r} is not in the scene's plan "
+                             f"({', '.join(plan.order)})")
+
+
+def run_sweep(scene, vary: dict, outputs, *, jobs=1, executor=None, cache_dir=None,
+              progress=lambda it, **kw: it) -> SweepResult:
+    """Run every variant; ``executor`` is any concurrent.futures-style executor (a Dask
+    client's ``get_executor()``); by default a local process pool of ``jobs`` workers."""
+    from .pipeline.cache import default_cache_dir
+    from .pipeline.runner import stage_keys
+    variants = build_variants(scene, vary)
+    outputs = tuple(outputs)
+    _check_outputs(variants[0].scene, outputs)
+    cache_dir = str(cache_dir or default_cache_dir())
+    # stages with the same key in several variants: compute them once, before the fan-out
+    counts = {}
+    for v in variants:
+        for name, key in stage_keys(v.scene).items():
+            counts.setdefault((name, key), []).append(v)
+    shared = [(name, vs[0]) for (name, key), vs in counts.items() if len(vs) > 1]
+    if shared:
+        from .pipeline import run_scene
+        from .stages import STAGES
+        for name, v in shared:
+            scene_s = replace(v.scene, outputs=STAGES[name].provides, figures=False)
+            run_scene(scene_s, cache_dir=cache_dir, progress=False, write=False)
+    result = SweepResult(tuple(vary), outputs, shared_stages=tuple(sorted({n for n, _ in shared})))
+    own = executor is None
+    if own:
+        executor = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    try:
+        if executor is None:
+            rows = [_run_variant(v.scene.raw, v.index, v.assignments, outputs, cache_dir)
+                    for v in progress(variants, desc="sweep", unit="variant")]
+        else:
+            futures = [executor.submit(_run_variant, v.scene.raw, v.index, v.assignments,
+                                       outputs, cache_dir) for v in variants]
+            rows = [f.result() for f in progress(as_completed(futures), total=len(futures),
+                                                 desc="sweep", unit="variant")]
+    finally:
+        if own and executor is not None:
+            executor.shutdown()
+    result.rows = sorted(rows, key=lambda r: r["variant"])
+    return result
+
+
+def write_table(result: SweepResult, path) -> Path:
+    """One CSV row per variant: inputs, outputs (unit in the header), error."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    units = {o: next((r.get(f"{o} unit") for r in result.rows if f"{o} unit" in r), "")
+             for o in result.outputs}
+    header = ["variant", *result.keys, *(f"{o} ({units[o]})" if units[o] else o
+                                         for o in result.outputs), "error"]
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for r in result.rows:
+            w.writerow([r["variant"], *(r[k] for k in result.keys),
+                        *(_cell(r.get(o, "")) for o in result.outputs), r["error"]])
+    os.replace(tmp, path)
+    return path
+
+
+def _cell(v):
+    return f"{v:.10g}" if isinstance(v, float) and math.isfinite(v) else v
+
+
+def plot(result: SweepResult, output: str, path) -> Path:
+    """The output against the first swept key, one line per combination of the others."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    key, others = result.keys[0], result.keys[1:]
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    groups = {}
+    for r in result.rows:
+        if not r["error"]:
+            groups.setdefault(tuple(r[k] for k in others), []).append((r[key], r[output]))
+    for label, pts in groups.items():
+        pts.sort()
+        ax.plot(*zip(*pts), "o-", label=", ".join(f"{k}={v}" for k, v in zip(others, label)) or None)
+    ax.set_xlabel(key)
+    ax.set_ylabel(output)
+    if others:
+        ax.legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def dask_executor(scheduler=None, local_workers=2):
+    """(executor, closer) for a Dask scheduler address, or a LocalCluster when ``None``."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise PowderbreakError("the Dask path needs dask[distributed]: pip install "
+                               "'powderbreak[dask]'") from None
+    if scheduler:
+        client = Client(scheduler)
+        return client.get_executor(), client.close
+    cluster = LocalCluster(n_workers=local_workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    client = Client(cluster)
+
+    def close():
+        client.close()
+        cluster.close()
+    return client.get_executor(), close

@@ -1,0 +1,84 @@
+"""Parameter sweeps: validated before running, shared stages once, failures reported, and the
+same table from the local pool and from a Dask LocalCluster."""
+
+import pytest
+
+from powderbreak.errors import SceneError
+from powderbreak.scenes import parse_scene
+from powderbreak.sweep import build_variants, parse_values, run_sweep
+
+LINE = """outputs = ["bulk_density"]
+figures = false
+[sizes]
+count = 9
+[drift]
+full_model_radii = [5e-6]
+[fracture_rate]
+breakage_model = "vogel_peukert"
+[sweep]
+vary = { "parameters.conditions.particle_speed" = [10.0, 20.0] }
+outputs = ["bulk_density.bulk_density_change_percent"]
+"""
+VARY = {"parameters.conditions.particle_speed": [10.0, 20.0], "fracture_rate.vp_f_mat": [1.0, 10.0]}
+OUT = ["bulk_density.bulk_density_change_percent", "psd_evolution.d43_change"]
+
+
+def test_values_and_grid():
+    assert parse_values("0.5,1,true,stokes") == [0.5, 1, True, "stokes"]
+    variants = build_variants(parse_scene(LINE), VARY)
+    assert len(variants) == 4
+    assert variants[3].scene.parameters.conditions.particle_speed == 20.0
+    assert variants[3].scene.options["fracture_rate"].vp_f_mat == 10.0
+
+
+def test_bad_sweeps_are_refused_before_anything_runs(tmp_path):
+    scene = parse_scene(LINE)
+    with pytest.raises(SceneError, match="sweep variant 0 .*fracture_rate.vp_fmat: unknown key"):
+        run_sweep(scene, {"fracture_rate.vp_fmat": [1.0]}, OUT, cache_dir=tmp_path)
+    with pytest.raises(SceneError, match=r"variant 1 .*particle_speed = -1.*allowed range"):
+        run_sweep(scene, {"parameters.conditions.particle_speed": [1.0, -1.0]}, OUT, cache_dir=tmp_path)
+    with pytest.raises(SceneError, match="stage 'corrected_energy' is not in the scene's plan"):
+        run_sweep(scene, VARY, ["corrected_energy.strength_ratio"], cache_dir=tmp_path)
+    assert not any(tmp_path.iterdir())                 # nothing ran, nothing cached
+
+
+@pytest.mark.slow
+def test_pool_and_dask_give_the_same_table(tmp_path):
+    scene = parse_scene(LINE)
+    pool = run_sweep(scene, VARY, OUT, jobs=2, cache_dir=tmp_path / "c1")
+    assert {"flow", "hertz", "inlet_psd"} <= set(pool.shared_stages)    # computed once
+    assert not pool.failed()
+    from powderbreak.sweep import dask_executor
+    executor, close = dask_executor(None, 2)
+    try:
+        dask = run_sweep(scene, VARY, OUT, executor=executor, cache_dir=tmp_path / "c2")
+    finally:
+        close()
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "traceback"} for r in rows]
+    assert strip(pool.rows) == strip(dask.rows)
+    faster = [r for r in pool.rows if r["parameters.conditions.particle_speed"] == 20.0]
+    slower = [r for r in pool.rows if r["parameters.conditions.particle_speed"] == 10.0]
+    assert faster[1][OUT[0]] > slower[1][OUT[0]]     # faster conveying, more breakage
+
+
+def test_a_failing_variant_is_reported_and_the_rest_complete(tmp_path):
+    scene = parse_scene(LINE.replace("figures = false", "figures = false\n[inlet_psd]\n"
+                                     "distribution = \"lognormal\""))
+    result = run_sweep(scene, {"inlet_psd.distribution": ["lognormal", "csv"]},
+                       [OUT[0]], cache_dir=tmp_path)
+    assert [bool(r["error"]) for r in result.rows] == [False, True]
+    assert "does not exist" in result.rows[1]["error"]
+    assert isinstance(result.rows[0][OUT[0]], float)
+
+
+def test_sweep_command_uses_the_scene_table(tmp_path, monkeypatch):
+    from powderbreak.cli import main
+    path = tmp_path / "s.toml"
+    path.write_text(LINE)
+    monkeypatch.setenv("POWDERBREAK_CACHE", str(tmp_path / "cache"))
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 0
+    text = (tmp_path / "out" / "sweep.csv").read_text().splitlines()
+    assert text[0].startswith("variant,parameters.conditions.particle_speed,"
+                              "bulk_density.bulk_density_change_percent (%)")
+    assert len(text) == 3 and (tmp_path / "out" / "sweep.png").is_file()
+    assert main(["sweep", str(path), "--vary", "nonsense"]) == 2
