@@ -41,5 +41,5 @@ def test_readme_python_snippets_run():
     assert float(corrected / base) == pytest.approx(1.0, abs=0.01)
     e = namespace["hertz"].critical_energy(50e-6, 50e-6, namespace["p"].material)
     assert float(e) == pytest.approx(3.37e-22, rel=2e-3)
-    sol, scale = namespace["sol"], namespace["scale"]
+    sol = namespace["sol"]
     assert sol.force == pytest.approx(2 / 3 * 3.141592653589793 * 0.01**2, rel=1e-3)

@@ -23,7 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.special import betainc
 
-from ._validate import check_choice, check_positive, check_real
+from ._validate import check_positive, check_real
 from .errors import ParameterError
 from .registry import Registry
 

@@ -9,17 +9,15 @@ on a rigid plane at a_c/a = 0.01 (P at the approach; a_c and p0 at the computed 
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import tempfile
 import time
-from pathlib import Path
 
-import numpy as np
 
 from powderbreak import hertz as hz
 from powderbreak.fem.contact import sphere_on_plane
 from powderbreak.fem.correction import correction_table
+from powderbreak.studies.timing import benchmark_arguments
 
 NU = 0.3
 E_PLANE = 1 / (1 - NU**2)
@@ -41,12 +39,8 @@ def one(order, n, ac=0.01):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--out", default="reports/benchmarks")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args = benchmark_arguments(__doc__, argv)
+    out = args.out
     rows = []
     for order in (1, 2):
         for n in (2.0, 4.0, 8.0, 16.0):

@@ -13,10 +13,6 @@ recovery), all variants in one process.
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
-from pathlib import Path
 
 import numpy as np
 
@@ -25,6 +21,7 @@ from powderbreak.fem.hertz_loading import HertzProblem
 from powderbreak.fem.linsolve import available_solvers
 from powderbreak.fem.meshes import refine_uniformly, sphere_section
 from powderbreak.fem.stress import smooth_peak
+from powderbreak.studies.timing import benchmark_arguments, median_time
 
 NU = 0.3
 HUBER_MAX_SHEAR = 0.310020
@@ -48,15 +45,6 @@ def measure(sol, ac):
     return shear, depth, sol.axis_stress(z).sigma_z, sol.energy()
 
 
-def timed(fn, repeats):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
-
-
 def study(ac, repeats, variants):
     ref_problem, ref_sol = build(ac, 2, "graded", 4)          # n = 32 elements per a_c
     ref_shear, _, ref_sz, ref_energy = measure(ref_sol, ac)
@@ -65,7 +53,7 @@ def study(ac, repeats, variants):
     rows = []
     for order, kind, levels in variants:
         for level in levels:
-            seconds, (problem, sol) = timed(lambda: build(ac, order, kind, level), repeats)
+            seconds, (problem, sol) = median_time(lambda: build(ac, order, kind, level), repeats)
             shear, depth, sz, energy = measure(sol, ac)
             rows.append(dict(
                 contact_radius=ac, order=order, refinement=kind, level=level,
@@ -90,20 +78,16 @@ def solver_rows(ac, repeats):
     from powderbreak.fem.linsolve import factorize
     rhs = np.ones(kff.shape[0])
     for name in available_solvers():
-        seconds, solve = timed(lambda: factorize(kff, name)[0], repeats)
-        t_solve, _ = timed(lambda: solve(rhs), repeats)
+        seconds, solve = median_time(lambda: factorize(kff, name)[0], repeats)
+        t_solve, _ = median_time(lambda: solve(rhs), repeats)
         rows.append(dict(solver=name, unknowns=kff.shape[0], factor_seconds=seconds,
                          solve_seconds=t_solve))
     return rows
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--out", default="reports/benchmarks")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args = benchmark_arguments(__doc__, argv)
+    out = args.out
     graded = [(1, "graded", range(0, 5)), (2, "graded", range(0, 4))]
     # uniform meshes resolve a_c/a = 0.05 (three elements across it) from level 2 on
     uniform = [(1, "uniform", range(2, 5)), (2, "uniform", range(2, 4))]

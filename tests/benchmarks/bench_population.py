@@ -9,11 +9,7 @@ Targets (issue): kernel ≤ 10 ms on 256 bins; 20 bends with 100 bins ≤ 1 s. M
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 
@@ -23,24 +19,12 @@ from powderbreak import population as pb
 from powderbreak import transport as tr
 from powderbreak.errors import StokesRangeWarning
 from powderbreak.parameter_sets import PARAMETER_SETS
-
-
-def timed(fn, repeats):
-    out, times = None, []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+from powderbreak.studies.timing import benchmark_arguments, median_time
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--out", default="reports/benchmarks")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args = benchmark_arguments(__doc__, argv, repeats=5)
+    out = args.out
     warnings.simplefilter("ignore", StokesRangeWarning)
     p = PARAMETER_SETS["report_table3"]
     lines = ["# Collision statistics and population balance: run time", ""]
@@ -50,7 +34,7 @@ def main(argv=None):
     rows = []
     for name, kw in (("threshold", {}), ("weibull", {}), ("vogel_peukert", {"f_mat": 10.0, "x_w_min": 1e-4})):
         model = co.breakage_model(name, **kw)
-        t, _ = timed(lambda: co.collision_statistics(a, v, 300.0, ec, model), args.repeats)
+        t, _ = median_time(lambda: co.collision_statistics(a, v, 300.0, ec, model), args.repeats)
         rows.append((name, t))
     lines += ["## Fracture-rate kernel, 256 bins (pair matrices and breakage integral)", "",
               "| model | ms |", "|---|---|"] + [f"| {n} | {t * 1e3:.2f} |" for n, t in rows]
@@ -67,7 +51,7 @@ def main(argv=None):
         return pb.integrate(x, n0, pb.binary_uniform(),
                             lambda k, N: KI @ N if k % 2 else np.zeros_like(N), segs, rtol=1e-6,
                             jacobian=lambda k, N: KI if k % 2 else np.zeros_like(KI))
-    t_line, state = timed(line, args.repeats)
+    t_line, state = median_time(line, args.repeats)
     lines += ["", "## Population balance, 20 bends (and 20 straight runs), 100 bins", "",
               f"{t_line * 1e3:.0f} ms (median); volume drift {abs(state.volume[-1] / state.volume[0] - 1):.1e}; "
               f"{state.nfev} right-hand-side evaluations; "
@@ -77,7 +61,7 @@ def main(argv=None):
         edges = np.geomspace(1e-4, 40.0, n + 1)
         xx = np.sqrt(edges[1:] * edges[:-1])
         start = np.exp(-edges[:-1]) - np.exp(-edges[1:])
-        t, st = timed(lambda: pb.integrate(xx, start, pb.binary_uniform(), lambda k, N: xx,
+        t, st = median_time(lambda: pb.integrate(xx, start, pb.binary_uniform(), lambda k, N: xx,
                                            [("t", 1.0)], rtol=1e-10), max(1, args.repeats // 2))
         exact = 2.0 * (np.exp(-2 * edges[0]) - np.exp(-2 * edges[-1]))
         conv.append((n, t, abs(st.number[-1].sum() / exact - 1)))

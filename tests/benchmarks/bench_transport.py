@@ -11,16 +11,13 @@ Writes transport_ode.csv, transport_ode.md and transport_ode.png. Times are medi
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 
 from powderbreak import transport as tr
 from powderbreak.errors import StokesRangeWarning
+from powderbreak.studies.timing import benchmark_arguments, median_time
 
 RADII = (5e-6, 5e-5, 5e-4)
 METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
@@ -41,12 +38,8 @@ def exit_error(traj, ref):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--out", default="reports/benchmarks")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args = benchmark_arguments(__doc__, argv, repeats=5)
+    out = args.out
     warnings.simplefilter("ignore", StokesRangeWarning)   # 500 µm is outside Stokes, on purpose
     rows = []
     for a in RADII:
@@ -55,13 +48,9 @@ def main(argv=None):
         ref_spread = exit_error(check, ref)
         for method in METHODS:
             for rtol in RTOLS:
-                times, traj = [], None
-                for _ in range(args.repeats):
-                    t0 = time.perf_counter()
-                    traj = solve(a, method, rtol)
-                    times.append(time.perf_counter() - t0)
+                seconds, traj = median_time(lambda: solve(a, method, rtol), args.repeats)
                 rows.append(dict(radius_um=round(a * 1e6, 6), method=method, rtol=rtol,
-                                 seconds=statistics.median(times), nfev=traj.nfev,
+                                 seconds=seconds, nfev=traj.nfev,
                                  error=exit_error(traj, ref), reference_spread=ref_spread))
                 print(f"a={a * 1e6:5.0f} µm {method:6s} rtol={rtol:.0e}: "
                       f"{rows[-1]['seconds'] * 1e3:8.2f} ms, nfev {traj.nfev:6d}, "

@@ -1,6 +1,5 @@
 """The Hertz-pressure model against Huber, Hertz and scaling, and its extreme cases."""
 
-import warnings
 
 import numpy as np
 import pytest
@@ -91,8 +90,7 @@ def test_inertia_and_compression_agree_near_a_small_contact(small):
 def test_si_results_are_independent_of_modulus_and_size():
     a = solve_hertz_loading(5e-5, 5e-7, 5e5, 3e9, 0.3)
     b = solve_hertz_loading(1e-3, 1e-5, 1.0, 1e6, 0.3)
-    for sol, scale in (a, b):
-        assert scale["stress"] * 0 == 0
+    assert a[1]["stress"] == 5e5 and b[1]["length"] == 1e-3
     np.testing.assert_allclose(a[0].nodal_stress, b[0].nodal_stress, atol=1e-12)
     assert a[1]["displacement"] == pytest.approx(5e5 * 5e-5 / 3e9)
 

@@ -10,7 +10,7 @@ import pytest
 
 from powderbreak.pipeline import run_scene
 from powderbreak.pipeline.cache import ResultCache, cache_key
-from powderbreak.scenes import load_scene, parse_scene
+from powderbreak.scenes import parse_scene
 from powderbreak.stages import STAGES
 
 HERTZ_ONLY = 'outputs = ["critical_energy"]\nfigures = false\n[sizes]\ncount = 5\n'

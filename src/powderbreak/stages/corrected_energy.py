@@ -81,7 +81,7 @@ def run(ctx) -> StageResult:
             c_solid = table.correction(1.0, s, crit)
             q[f"correction_{crit}"] = Quantity(c, "–", f"C = E_c/E_r(5.8), criterion {crit}, "
                                                f"t/a = {wall:g}")
-            q[f"correction_{crit}_solid"] = Quantity(c_solid, "–", f"same for a solid sphere")
+            q[f"correction_{crit}_solid"] = Quantity(c_solid, "–", "same for a solid sphere")
     if in_range:
         c_rel = q["correction_pressure"].value / q["correction_pressure_solid"].value
         res.notes.append(

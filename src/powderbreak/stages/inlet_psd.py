@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import psd
-from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.stage import Quantity, Stage, StageResult, Table, option
 from . import STAGES
 
 

@@ -97,7 +97,6 @@ def run(ctx) -> StageResult:
     q["max_impact_speed"] = Quantity(float(speed.max()), "m/s", "largest computed normal impact speed")
     e_wall = hz.critical_energy(ctx.radii, np.inf, mat)
     top = int(np.argmax(energy))
-    soft = ctx.radii[(ups_i < 1.0)]
     res.answers["wall_impacts"] = (
         f"Υ (3.6) runs from {ups_i.min():.2g} to {ups_i.max():.2g} over radii "
         f"{ctx.radii[0] * 1e6:.3g}–{ctx.radii[-1] * 1e6:.3g} µm. "

@@ -14,24 +14,15 @@ convergence.json), with a Markdown table and a log–log plot per study.
 from __future__ import annotations
 
 import json
-import statistics
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 
+from .timing import median_time
+
 STUDY_STAGES = {"fe_stress": ("fem_stress", "stress_depth"), "contact": ("corrected_energy",),
                 "transport": ("drift",), "population": ("psd_evolution",)}
-
-
-def _median_time(fn, repeats):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def fe_stress(repeats):
@@ -45,7 +36,7 @@ def fe_stress(repeats):
             sol = HertzProblem(sphere_section((ac,), None, "half", elements_per_contact=n),
                                0.3).solve(ac)
             return sol.problem.n_dofs, smooth_peak(d, sol.axis_stress(d).max_shear(), 0.25 * ac)[0]
-        t, (dofs, value) = _median_time(solve, repeats)
+        t, (dofs, value) = median_time(solve, repeats)
         rows.append({"knob": f"{n:g} elements per a_c ({dofs} unknowns)", "seconds": t,
                      "error": abs(value / 0.310020 - 1)})
     return rows
@@ -60,7 +51,7 @@ def contact(repeats):
         def solve():
             st = sphere_on_plane((ac,), elements_per_contact=n).solve(ac**2)
             return st.contact_radius / float(hz.contact_radius(st.force, 1.0, e_star)) - 1
-        t, err = _median_time(solve, repeats)
+        t, err = median_time(solve, repeats)
         rows.append({"knob": f"{n:g} elements per a_c", "seconds": t, "error": abs(err)})
     return rows
 
@@ -71,7 +62,7 @@ def transport(repeats):
     ref = tr.solve_bend_transport(*args, method="Radau", rtol=1e-12, atol=1e-15)
     rows = []
     for rtol in (1e-3, 1e-5, 1e-7, 1e-9):
-        t, traj = _median_time(lambda: tr.solve_bend_transport(*args, rtol=rtol, atol=rtol * 1e-3),
+        t, traj = median_time(lambda: tr.solve_bend_transport(*args, rtol=rtol, atol=rtol * 1e-3),
                                repeats)
         rows.append({"knob": f"rtol {rtol:.0e} ({traj.method})", "seconds": t,
                      "error": abs(traj.xi[-1] - ref.xi[-1]) / abs(ref.xi[-1] - ref.xi[0])})
@@ -85,7 +76,7 @@ def population(repeats):
         edges = np.geomspace(1e-4, 40.0, n + 1)
         x = np.sqrt(edges[1:] * edges[:-1])
         start = np.exp(-edges[:-1]) - np.exp(-edges[1:])
-        t, st = _median_time(lambda: pb.integrate(x, start, pb.binary_uniform(),
+        t, st = median_time(lambda: pb.integrate(x, start, pb.binary_uniform(),
                                                   lambda k, N: x, [("t", 1.0)], rtol=1e-10),
                              repeats)
         exact = 2.0 * (np.exp(-2 * edges[0]) - np.exp(-2 * edges[-1]))
