@@ -10,13 +10,16 @@ from .registry import Registry
 
 PARAMETER_SETS: Registry[ParameterSet] = Registry("parameter set")
 
-_REPORT = ("Richardson et al., 'Particle Impact Analysis of Bulk Powder During Pneumatic "
-           "Conveyance', 70th European Study Group with Industry (ESGI 70), Table 3")
+_REPORT = "report Table 3"
+CITATION = ("Richardson, Cooker, Delaney, Hanley, Hjorth, Mackey, Mason, Mitchell & "
+            "O'Sullivan, 'Particle Impact Analysis of Bulk Powder During Pneumatic Conveyance', "
+            "70th European Study Group with Industry (ESGI 70), MACSI, Limerick")
 
 PARAMETER_SETS.register("report_table3", ParameterSet(
     name="report_table3",
     description="Spray-dried infant formula, typical particle and pipe parameters of the "
-                "report's Table 3, mid-range values where the table gives a range.",
+                "report's Table 3, mid-range values where the table gives a range. The report: "
+                + CITATION + ".",
     material=Material(young_modulus=3e9, poisson_ratio=0.3, contact_yield_stress=5e5,
                       density=300.0, restitution=0.2),
     structure=ParticleStructure(kind="hollow", wall_thickness_ratio=0.4),
