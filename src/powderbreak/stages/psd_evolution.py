@@ -88,10 +88,14 @@ def figures(result, ctx):
     edges = psd.bin_edges(a) * 2e6
     dlog = np.diff(np.log10(edges))
     fig, ax = figure()
-    keep = [0] + [i for i, lab in enumerate(state.labels) if lab.startswith("bend")] + [len(state.labels) - 1]
-    for i in dict.fromkeys(keep):
+    last = len(state.labels) - 1
+    bends = [i for i, lab in enumerate(state.labels) if lab.startswith("bend")]
+    # a bend followed only by straight runs leaves the distribution as the outlet has it
+    bends = [i for i in bends if not np.allclose(state.number[i], state.number[last], rtol=1e-9)]
+    for i in dict.fromkeys([0, *bends, last]):
         vol = state.number[i] * state.pivots
-        ax.semilogx(2e6 * a, vol / vol.sum() / dlog, label=state.labels[i] if i else "inlet")
+        label = "inlet" if i == 0 else "outlet" if i == last else f"after {state.labels[i]}"
+        ax.semilogx(2e6 * a, vol / vol.sum() / dlog, label=label)
     ax.set_xlabel("particle diameter (µm)")
     ax.set_ylabel("volume density q3 (per decade)")
     ax.legend(fontsize=8)
