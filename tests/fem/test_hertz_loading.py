@@ -112,18 +112,30 @@ def test_large_contact_is_flagged():
 
 
 def test_near_incompressible():
+    """P1 locks and is refused; P2's displacement formulation is refused above ν = 0.49 (21 %
+    error in σ_z at 0.499); by default P2 switches to the projected (P2–P0) formulation above
+    ν = 0.45, which does not lock and converges at first order near the contact."""
     with pytest.raises(ParameterError, match="poisson_ratio = 0.49 with element_order = 1"):
         solve(0.01, nu=0.49, order=1)
+    sphere = sphere_section((0.01,), None, "half")
     with pytest.raises(ParameterError, match=r"allowed ν ≤ 0.49 for P2"):
-        solve(0.01, nu=0.499)
-    with pytest.warns(ValidityWarning, match="near-incompressible"):
-        sol = solve(0.01, nu=0.49)
-    ref, _ = huber_max_shear(0.49)
-    value, _ = max_shear(sol, 0.01)
-    assert value == pytest.approx(ref, rel=0.01)
+        HertzProblem(sphere, 0.499, formulation="displacement")
+    with pytest.warns(ValidityWarning, match="elements_per_contact ≥ 16"):
+        HertzProblem(sphere, 0.499).solve(0.01)
     z = np.linspace(0.0, 5 * 0.01, 201)
-    # the pressure oscillations of the displacement formulation: 4 % of p0 measured
-    assert np.abs(sol.axis_stress(z).sigma_z - hz.huber_axis_stress(z, 0.01, 1.0, 0.49)[1]).max() < 0.05
+    for nu in (0.49, 0.499):
+        sol = solve(0.01, nu=nu, elements_per_contact=16)
+        assert sol.problem.formulation == "projected"
+        ref, _ = huber_max_shear(nu)
+        assert max_shear(sol, 0.01)[0] == pytest.approx(ref, rel=0.01)
+        # measured 1.4 % of p0 with a_c/16 elements (2.6 % with a_c/8, 0.8 % with a_c/32)
+        assert np.abs(sol.axis_stress(z).sigma_z - hz.huber_axis_stress(z, 0.01, 1.0, nu)[1]).max() < 0.02
+
+
+def test_projected_formulation_is_exact_for_uniform_pressure():
+    sol = HertzProblem(sphere_section((0.05,), None, "quarter"), 0.499, 2, "compression"
+                       ).solve_pressure(lambda x: np.ones_like(x[0]))
+    np.testing.assert_allclose(sol.nodal_stress[:3], -1.0, atol=1e-8)
 
 
 def test_thin_wall():

@@ -38,9 +38,16 @@ def test_large_contact_radius_03_is_flagged():
     assert np.all(np.isfinite(sol.nodal_stress))
 
 
-def test_near_incompressible_0499_is_refused():
-    with pytest.raises(ParameterError, match=r"poisson_ratio = 0.499 .* allowed ν ≤ 0.49 for P2"):
-        _hertz(0.01, nu=0.499)
+def test_near_incompressible_0499():
+    """P2 switches to the projected formulation: σ_z within 2 % of p0 of Huber (ν = 0.499)."""
+    from powderbreak.fem.hertz_loading import HertzProblem
+    from powderbreak.fem.meshes import sphere_section
+    sol = HertzProblem(sphere_section((0.01,), None, "half", elements_per_contact=16),
+                       0.499).solve(0.01)
+    z = np.linspace(0, 0.05, 101)
+    assert np.abs(sol.axis_stress(z).sigma_z - hz.huber_axis_stress(z, 0.01, 1.0, 0.499)[1]).max() < 0.02
+    with pytest.raises(ParameterError, match="poisson_ratio = 0.499 with element_order = 1"):
+        HertzProblem(sphere_section((0.01,), None, "half"), 0.499, order=1)
 
 
 def test_thin_wall_002():

@@ -27,11 +27,25 @@ def strain(u, r):
     return u.grad[0][0], u.grad[1][1], u[0] / r, u.grad[0][1] + u.grad[1][0]
 
 
-def stress(u, r, lam, mu):
-    """(σ_r, σ_z, σ_θ, τ_rz) of a vector DiscreteField at radii r."""
+def stress(u, r, lam, mu, trace=None):
+    """(σ_r, σ_z, σ_θ, τ_rz) of a vector DiscreteField at radii r; ``trace`` replaces tr ε in
+    the volumetric part (the element-mean volumetric strain of the projected formulation)."""
     err, ezz, ett, grz = strain(u, r)
-    tr = err + ezz + ett
+    tr = err + ezz + ett if trace is None else trace
     return lam * tr + 2 * mu * err, lam * tr + 2 * mu * ezz, lam * tr + 2 * mu * ett, mu * grz
+
+
+@BilinearForm
+def volumetric_coupling(u, q, w):
+    """b(u, q) = ∫ tr ε(u) q 2πr: u on the vector basis, q on an element-wise P0 basis."""
+    err, ezz, ett, _ = strain(u, w.x[0])
+    return (err + ezz + ett) * q * 2 * np.pi * w.x[0]
+
+
+@BilinearForm
+def weighted_mass(u, v, w):
+    """∫ u v 2πr."""
+    return u * v * 2 * np.pi * w.x[0]
 
 
 def stiffness(lam, mu) -> BilinearForm:
@@ -84,8 +98,15 @@ def stress_component(index, lam, mu) -> LinearForm:
     so the axis is not down-weighted); u_h is passed to ``asm`` as ``u=...``."""
     @LinearForm
     def form(phi, w):
-        return stress(w["u"], w.x[0], lam, mu)[index] * phi
+        trace = w["trace"] if "trace" in w else None
+        return stress(w["u"], w.x[0], lam, mu, trace)[index] * phi
     return form
+
+
+@LinearForm
+def projection_rhs(phi, w):
+    """∫ f φ dr dz for a field f passed to ``asm`` as ``f=...``."""
+    return w["f"] * phi
 
 
 @BilinearForm

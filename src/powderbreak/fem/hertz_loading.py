@@ -23,20 +23,29 @@ from .. import hertz as hz
 from ..hertz import AxisymmetricStress
 from . import forms
 from .linsolve import factorize
-from .meshes import SphereMesh, check_resolution, sphere_section
+from .meshes import SphereMesh, check_resolution, pole_element_size, sphere_section
 
 SUPPORTS = {"compression": "quarter", "inertia": "half"}
 #: Hertz's half-space assumption needs a_c ≪ a; beyond this the result is flagged.
 HERTZ_VALIDITY = 0.1
 
 
-#: Largest ν per element order in this pure-displacement formulation, and where a warning
-#: starts (measured against Huber at a_c/a = 0.01: P2 at ν = 0.49 errs by 4 % of p0 in σ_z,
-#: at ν = 0.499 by 21 %).
+#: Largest ν per element order, and where a warning starts, in the pure-displacement
+#: formulation (measured against Huber at a_c/a = 0.01: P2 at ν = 0.49 errs by 4 % of p0 in
+#: σ_z, at ν = 0.499 by 21 %). P2 above ν = 0.45 switches to the projected formulation (the
+#: volumetric strain projected on element-wise constants, i.e. the stable P2–P0 mixed method
+#: with the pressure condensed out), which has no such limit.
 POISSON_LIMITS = {1: (0.4, 0.45), 2: (0.45, 0.49)}
+PROJECTED_ABOVE = 0.45
+FORMULATIONS = ("auto", "displacement", "projected")
 
 
-def _locking_check(order, poisson):
+def _locking_check(order, poisson, formulation):
+    if formulation == "projected":
+        if order == 1:
+            raise ParameterError("formulation = 'projected' needs element_order = 2 (P1–P0 is "
+                                 "not stable)")
+        return
     warn_above, refuse_above = POISSON_LIMITS[order]
     if poisson > refuse_above:
         raise ParameterError(
@@ -59,23 +68,37 @@ class HertzProblem:
     order: int = 2
     support: str = "inertia"
     solver: str = "auto"
+    formulation: str = "auto"
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
-        from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, asm
+        from skfem import Basis, ElementTriP0, ElementTriP1, ElementTriP2, ElementVector, asm
         check_choice("element_order", self.order, (1, 2))
+        check_choice("formulation", self.formulation, FORMULATIONS)
+        if self.formulation == "auto":
+            self.formulation = ("projected" if self.order == 2 and self.poisson > PROJECTED_ABOVE
+                                else "displacement")
         check_choice("support", self.support, tuple(SUPPORTS))
         check_real("poisson_ratio", self.poisson, lower=-1.0, upper=0.5)
         if SUPPORTS[self.support] != self.sphere.section:
             raise ParameterError(f"support = {self.support!r} needs a {SUPPORTS[self.support]} "
                                  f"section; the mesh is a {self.sphere.section} section")
-        _locking_check(self.order, self.poisson)
+        _locking_check(self.order, self.poisson, self.formulation)
         mesh = self.sphere.mesh
         elem = ElementTriP2() if self.order == 2 else ElementTriP1()
         self.basis = Basis(mesh, ElementVector(elem), intorder=2 * self.order + 1)
         self.scalar_basis = self.basis.with_element(elem)
         self.lam, self.mu = forms.lame_from_youngpoisson(1.0, self.poisson)
-        self.K = asm(forms.stiffness(self.lam, self.mu), self.basis)
+        if self.formulation == "projected":
+            # K = A_dev + λ Bᵀ M0⁻¹ B: the volumetric strain enters as its element mean
+            self.p0_basis = self.basis.with_element(ElementTriP0())
+            self.B = asm(forms.volumetric_coupling, self.basis, self.p0_basis)
+            self.m0 = asm(forms.weighted_mass, self.p0_basis).diagonal()
+            import scipy.sparse as sp
+            self.K = (asm(forms.stiffness(0.0, self.mu), self.basis)
+                      + self.lam * (self.B.T @ sp.diags(1.0 / self.m0) @ self.B)).tocsr()
+        else:
+            self.K = asm(forms.stiffness(self.lam, self.mu), self.basis)
         fixed = [self.basis.get_dofs("axis").all("u^1")]
         if self.support == "compression":
             fixed.append(self.basis.get_dofs("equator").all("u^2"))
@@ -132,6 +155,12 @@ class HertzProblem:
             warnings.warn(f"a_c/a = {ac:g} > {HERTZ_VALIDITY:g}: outside Hertz's small-contact "
                           "validity; the prescribed Hertz pressure is no longer the contact "
                           "pressure of a sphere", ValidityWarning, stacklevel=2)
+        if self.formulation == "projected" and pole_element_size(self.sphere) > ac / 12:
+            warnings.warn("projected (near-incompressible) formulation: its volumetric stress "
+                          "converges at first order near the contact, ≈ 2.5 % of p0 with a_c/8 "
+                          "elements and 1.4 % with a_c/16; build the mesh with "
+                          "elements_per_contact ≥ 16 for 1–2 % accuracy", ValidityWarning,
+                          stacklevel=2)
         f, load = self.load_vector(forms.hertz_pressure(ac), "contact")
         u = self._solve_free(f)
         return ElasticSolution(self, ac, u, self._recover(u), load)
@@ -142,8 +171,15 @@ class HertzProblem:
         if "M" not in self._cache:
             self._cache["M"], _ = factorize(asm(forms.plane_mass, self.scalar_basis), "superlu")
         uh = self.basis.interpolate(u)
+        extra = {}
+        if self.formulation == "projected":
+            # the element-mean volumetric strain, smoothed by the same L² projection
+            mean = self.p0_basis.interpolate((self.B @ u) / self.m0)
+            nodal = self._cache["M"](asm(forms.projection_rhs, self.scalar_basis, f=mean))
+            extra["trace"] = self.scalar_basis.interpolate(nodal)
         return np.array([self._cache["M"](asm(forms.stress_component(i, self.lam, self.mu),
-                                              self.scalar_basis, u=uh)) for i in range(4)])
+                                              self.scalar_basis, u=uh, **extra))
+                         for i in range(4)])
 
 
 @dataclass(frozen=True)
