@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import warnings
 from dataclasses import dataclass, field
 
@@ -88,41 +89,65 @@ def _ladder(strengths, poisson, a_star):
     return ac, np.geomspace((0.6 * ac.min()) ** 2 / a_star, (2.0 * ac.max()) ** 2 / a_star, 40), e_prime
 
 
+def _curve(args):
+    """One load curve of the table (module-level, so that worker processes can run it)."""
+    t, q, strengths, poisson, order, fields = args
+    a_star = 1.0 / (1.0 + q)
+    ac, z, _ = _ladder(strengths, poisson, a_star)
+    radii = tuple(np.geomspace(0.6 * ac.min(), 2.0 * ac.max(), 6))
+    wall = None if t >= 1.0 else t
+    if abs(q - 1.0) < 1e-12:
+        problem = sphere_on_plane(radii, wall, poisson, order, candidate_factor=2.0)
+        z = z * a_star           # the plane problem's approach is half the mutual one
+    else:
+        problem = two_spheres(radii, 1.0 / q, 1.0, (poisson, poisson), (wall, wall), order,
+                              candidate_factor=2.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ValidityWarning)
+        curve = _curve_within_zone(problem, z, fields)
+    return {k: np.asarray(getattr(curve, k)) for k in (
+        "approach", "force", "contact_radius", "peak_pressure", "von_mises", "tension")}
+
+
 def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
                 criteria=CRITERIA, order=2, progress=lambda it, **kw: it,
-                radius_ratios=(1.0,)) -> CorrectionTable:
-    """Compute C on the (walls × a/α × strengths) grid for every criterion."""
+                radius_ratios=(1.0,), workers=None) -> CorrectionTable:
+    """Compute C on the (walls × a/α × strengths) grid for every criterion; the load curves
+    run on ``workers`` processes (default: up to 2, this machine's cores)."""
+    from concurrent.futures import ProcessPoolExecutor
     fields = any(c != "pressure" for c in criteria)
     values = {c: np.full((len(walls), len(radius_ratios), len(strengths)), np.nan) for c in criteria}
-    curves = {}
     e_prime = 1.0 / (1 - poisson**2)
     sigma = np.asarray(strengths) * e_prime / 2
     cases = [(i, t, j, q) for i, t in enumerate(walls) for j, q in enumerate(radius_ratios)]
-    for i, t, j, q in progress(cases, desc="correction table", unit="curve"):
+    jobs = [(t, q, tuple(strengths), poisson, order, fields) for _, t, _, q in cases]
+    import multiprocessing
+    if workers is None:
+        # daemonic processes (Dask workers, pool workers) may not start children
+        workers = 1 if multiprocessing.current_process().daemon else min(2, os.cpu_count() or 1,
+                                                                         len(jobs))
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            curves_list = list(progress(pool.map(_curve, jobs), total=len(jobs),
+                                        desc="correction table", unit="curve"))
+    else:
+        curves_list = [_curve(job) for job in progress(jobs, desc="correction table", unit="curve")]
+    curves = {}
+    for (i, t, j, q), c in zip(cases, curves_list):
+        curves[(t, q)] = c
         a_star = 1.0 / (1.0 + q)
-        ac, z, _ = _ladder(strengths, poisson, a_star)
         e_r = np.pi**5 / 60 * a_star**3 * sigma**5 / (e_prime / 2) ** 4
-        radii = tuple(np.geomspace(0.6 * ac.min(), 2.0 * ac.max(), 6))
-        wall = None if t >= 1.0 else t
-        if abs(q - 1.0) < 1e-12:
-            problem, scale = sphere_on_plane(radii, wall, poisson, order, candidate_factor=2.0), 2.0
-            z = z * a_star           # the plane problem's approach is half the mutual one
-        else:
-            problem, scale = two_spheres(radii, 1.0 / q, 1.0, (poisson, poisson), (wall, wall),
-                                         order, candidate_factor=2.0), 1.0
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ValidityWarning)
-            curve = _curve_within_zone(problem, z, fields)
-        curves[(t, q)] = {k: np.asarray(getattr(curve, k)) for k in (
-            "approach", "force", "contact_radius", "peak_pressure", "von_mises", "tension")}
-        for c in criteria:
+        scale = 2.0 if abs(q - 1.0) < 1e-12 else 1.0
+        measure = {"pressure": c["peak_pressure"], "von_mises": c["von_mises"],
+                   "tension": c["tension"]}
+        for crit in criteria:
             for k, threshold in enumerate(sigma):
                 try:
-                    z_f = crossing(curve.approach, curve.measure(c), threshold)
+                    z_f = crossing(c["approach"], measure[crit], threshold)
                 except ParameterError:
                     continue          # exceeded at the first step: below the resolved range
                 if np.isfinite(z_f):
-                    values[c][i, j, k] = scale * energy_to(curve.approach, curve.force, z_f) / e_r[k]
+                    values[crit][i, j, k] = scale * energy_to(c["approach"], c["force"], z_f) / e_r[k]
     return CorrectionTable(float(poisson), tuple(float(w) for w in walls),
                            tuple(float(q) for q in radius_ratios),
                            tuple(float(s) for s in strengths), values, curves)

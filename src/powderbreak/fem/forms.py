@@ -103,6 +103,15 @@ def stress_component(index, lam, mu) -> LinearForm:
     return form
 
 
+def stress_component_matrix(index, lam, mu) -> BilinearForm:
+    """g(u, φ) = ∫ σ_index(u) φ dr dz as a matrix (scalar rows × vector columns), so that the
+    projection's right-hand side is one sparse product per load case."""
+    @BilinearForm
+    def form(u, phi, w):
+        return stress(u, w.x[0], lam, mu)[index] * phi
+    return form
+
+
 @LinearForm
 def projection_rhs(phi, w):
     """∫ f φ dr dz for a field f passed to ``asm`` as ``f=...``."""

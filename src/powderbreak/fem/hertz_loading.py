@@ -170,6 +170,11 @@ class HertzProblem:
         from skfem import asm
         if "M" not in self._cache:
             self._cache["M"], _ = factorize(asm(forms.plane_mass, self.scalar_basis), "superlu")
+        if self.formulation == "displacement":
+            if "G" not in self._cache:
+                self._cache["G"] = [asm(forms.stress_component_matrix(i, self.lam, self.mu),
+                                        self.basis, self.scalar_basis) for i in range(4)]
+            return np.array([self._cache["M"](g @ u) for g in self._cache["G"]])
         uh = self.basis.interpolate(u)
         extra = {}
         if self.formulation == "projected":
