@@ -110,3 +110,9 @@ def test_unequal_pairs():
         corr._TABLES.clear()
     with pytest.raises(ParameterError, match="needs method = 'fem'"):
         hz.critical_energy(5e-5, 5e-5, mat, criterion="von_mises")
+
+
+def test_table_on_two_processes_equals_one():
+    kw = dict(walls=(0.4, 1.0), strengths=(1e-3, 3e-3), criteria=("pressure",))
+    one, two = build_table(NU, workers=1, **kw), build_table(NU, workers=2, **kw)
+    np.testing.assert_array_equal(np.asarray(one.values["pressure"]), np.asarray(two.values["pressure"]))

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import warnings
 from dataclasses import dataclass, field
 
@@ -111,9 +110,10 @@ def _curve(args):
 
 def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
                 criteria=CRITERIA, order=2, progress=lambda it, **kw: it,
-                radius_ratios=(1.0,), workers=None) -> CorrectionTable:
+                radius_ratios=(1.0,), workers=1) -> CorrectionTable:
     """Compute C on the (walls × a/α × strengths) grid for every criterion; the load curves
-    run on ``workers`` processes (default: up to 2, this machine's cores)."""
+    run on ``workers`` processes. One by default: forked after the parent has used its BLAS
+    threads, two workers took twice as long as one here (19.6 s against 10.0 s)."""
     from concurrent.futures import ProcessPoolExecutor
     fields = any(c != "pressure" for c in criteria)
     values = {c: np.full((len(walls), len(radius_ratios), len(strengths)), np.nan) for c in criteria}
@@ -121,11 +121,6 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     sigma = np.asarray(strengths) * e_prime / 2
     cases = [(i, t, j, q) for i, t in enumerate(walls) for j, q in enumerate(radius_ratios)]
     jobs = [(t, q, tuple(strengths), poisson, order, fields) for _, t, _, q in cases]
-    import multiprocessing
-    if workers is None:
-        # daemonic processes (Dask workers, pool workers) may not start children
-        workers = 1 if multiprocessing.current_process().daemon else min(2, os.cpu_count() or 1,
-                                                                         len(jobs))
     if workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             curves_list = list(progress(pool.map(_curve, jobs), total=len(jobs),
