@@ -164,7 +164,8 @@ def figures(result, ctx):
 
 
 STAGES.register("fem_stress", Stage(
-    name="fem_stress", heavy_imports=("skfem", "meshio"), description="finite-element stress field of one Hertz load case",
+    name="fem_stress", heavy_imports=("skfem", "meshio"),
+    description="finite-element stress field of one Hertz load case",
     run=run, figures=figures, provides=("fem_stress",), options=FemStressOptions,
     references=("Johnson, Contact Mechanics (1985), §3.4 (Huber field)",
                 "Gustafsson & McBain, scikit-fem, J. Open Source Softw. 5 (2020) 2369",

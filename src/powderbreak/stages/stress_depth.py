@@ -110,7 +110,8 @@ def figures(result, ctx):
 
 
 STAGES.register("stress_depth", Stage(
-    name="stress_depth", heavy_imports=("skfem", "meshio"), description="depth of the contact stress against the wall (report §5.2)",
+    name="stress_depth", heavy_imports=("skfem", "meshio"),
+    description="depth of the contact stress against the wall (report §5.2)",
     run=run, figures=figures, provides=("stress_depth",), options=StressDepthOptions,
     references=("Richardson et al., ESGI 70 report, §5.2 (particle structure)",
                 "Johnson, Contact Mechanics (1985), §3.4 (Huber field)")))
