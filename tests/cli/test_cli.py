@@ -83,15 +83,16 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     for csv in s["tables"].values():
         assert (out / csv).read_text().count("\n") >= 2
     assert (out / "report.md").read_text().startswith("# powderbreak report: infant_formula")
-    # a fresh run reproduces the committed report's numbers (deterministic on one machine;
-    # 1e-6 relative leaves room for BLAS threading and library versions)
+    # a fresh run reproduces the committed report's numbers: bit-identical on one machine;
+    # 1e-4 relative leaves room for another machine, where a different floating-point path can
+    # make the adaptive solvers (rtol 1e-6 to 1e-8) take different steps
     committed = json.loads((Path(__file__).parents[2] / "reports" / "infant_formula" /
                             "summary.json").read_text())
     for stage, quantities in committed["results"].items():
         for key, q in quantities.items():
             new = s["results"][stage][key]["value"]
             if isinstance(q["value"], (int, float)) and not isinstance(q["value"], bool):
-                assert new == pytest.approx(q["value"], rel=1e-6, abs=1e-300), (stage, key)
+                assert new == pytest.approx(q["value"], rel=1e-4, abs=1e-300), (stage, key)
             else:
                 assert new == q["value"], (stage, key)
     # a second run comes from the cache
