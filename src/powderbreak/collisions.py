@@ -245,12 +245,3 @@ def collision_statistics(radii, drift, density, critical_energy=None, model=None
             integral = model.probability(energies, a, masses) @ w
     return CollisionStatistics(a, K, e_max, f, integral)
 
-
-def number_density_from_volume_fraction(radii, fractions, solids_volume_fraction):
-    """N_i (1/m³) from number fractions per bin and the solids volume fraction φ_s."""
-    frac = np.asarray(fractions, float)
-    volume = np.sum(frac * 4.0 / 3.0 * np.pi * np.asarray(radii, float) ** 3)
-    if volume <= 0:
-        raise ParameterError("the size distribution is empty (zero volume)")
-    return check_real("solids_volume_fraction", solids_volume_fraction, lower=0.0,
-                      upper=0.74) / volume * frac

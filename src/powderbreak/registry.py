@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Iterator, Mapping
 from typing import Generic, TypeVar
 
 from ._validate import close_matches
@@ -44,5 +44,3 @@ class Registry(Mapping[str, T], Generic[T]):
     def names(self) -> tuple[str, ...]:
         return tuple(self._items)
 
-
-Factory = Callable[..., object]

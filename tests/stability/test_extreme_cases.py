@@ -94,7 +94,7 @@ def test_empty_distribution_is_refused():
     with pytest.raises(ParameterError, match="empty"):
         psd.number_from_volume(np.geomspace(1e-5, 1e-4, 5), np.zeros(5))
     with pytest.raises(ParameterError, match="empty"):
-        co.number_density_from_volume_fraction([1e-5], [0.0], 0.01)
+        psd.number_from_volume([1e-5], [0.0], 0.01)
 
 
 def test_line_with_no_bends():

@@ -16,6 +16,7 @@ solid sphere standing at t/a = 1. Outside the table: a clear error, never an ext
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import warnings
@@ -104,8 +105,7 @@ def _curve(args):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ValidityWarning)
         curve = _curve_within_zone(problem, z, fields)
-    return {k: np.asarray(getattr(curve, k)) for k in (
-        "approach", "force", "contact_radius", "peak_pressure", "von_mises", "tension")}
+    return curve
 
 
 def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
@@ -128,21 +128,19 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     else:
         curves_list = [_curve(job) for job in progress(jobs, desc="correction table", unit="curve")]
     curves = {}
-    for (i, t, j, q), c in zip(cases, curves_list):
-        curves[(t, q)] = c
+    for (i, t, j, q), curve in zip(cases, curves_list):
+        curves[(t, q)] = dataclasses.asdict(curve)
         a_star = 1.0 / (1.0 + q)
         e_r = np.pi**5 / 60 * a_star**3 * sigma**5 / (e_prime / 2) ** 4
         scale = 2.0 if abs(q - 1.0) < 1e-12 else 1.0
-        measure = {"pressure": c["peak_pressure"], "von_mises": c["von_mises"],
-                   "tension": c["tension"]}
         for crit in criteria:
             for k, threshold in enumerate(sigma):
                 try:
-                    z_f = crossing(c["approach"], measure[crit], threshold)
+                    z_f = crossing(curve.approach, curve.measure(crit), threshold)
                 except ParameterError:
                     continue          # exceeded at the first step: below the resolved range
                 if np.isfinite(z_f):
-                    values[crit][i, j, k] = scale * energy_to(c["approach"], c["force"], z_f) / e_r[k]
+                    values[crit][i, j, k] = scale * energy_to(curve.approach, curve.force, z_f) / e_r[k]
     return CorrectionTable(float(poisson), tuple(float(w) for w in walls),
                            tuple(float(q) for q in radius_ratios),
                            tuple(float(s) for s in strengths), values, curves)

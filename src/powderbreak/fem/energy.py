@@ -19,7 +19,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from ..hertz import AxisymmetricStress
 
 CRITERIA = ("pressure", "von_mises", "tension")
 
@@ -69,8 +68,7 @@ def _field_maxima(problem, state, bodies=(1,)):
     for body in bodies:
         sol = problem.stress(state, body)
         contact_body = problem.body1 if body == 1 else problem.body2
-        sr, sz, st, trz = sol.nodal_stress
-        s = AxisymmetricStress(sr, st, sz, trz)
+        s = sol.nodal_field()
         vm = max(vm, float(s.von_mises().max()))
         x = sol.problem.scalar_basis.doflocs
         away = np.hypot(x[0], x[1] - 1.0) > 1.5 * state.contact_radius

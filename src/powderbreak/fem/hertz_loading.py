@@ -199,6 +199,22 @@ class ElasticSolution:
     nodal_stress: np.ndarray
     force: float
 
+    def nodal_field(self, nodes=slice(None)) -> AxisymmetricStress:
+        """The recovered stress (over p0) at the scalar basis' nodes (or a subset of them)."""
+        sr, sz, st, trz = (c[nodes] for c in self.nodal_stress)
+        return AxisymmetricStress(sr, st, sz, trz)
+
+    def vertex_field(self) -> AxisymmetricStress:
+        """The recovered stress at the mesh vertices (for maps and VTU output)."""
+        return self.nodal_field(self.problem.scalar_basis.nodal_dofs[0])
+
+    def contact_map(self, radius):
+        """(vertices (2, n), triangles within ``radius`` of the pole, von Mises at the
+        vertices): the data of a von Mises map near the contact."""
+        mesh = self.problem.sphere.mesh
+        near = np.hypot(mesh.p[0], mesh.p[1] - 1.0) < radius
+        return mesh.p, mesh.t[:, np.all(near[mesh.t], axis=0)], self.vertex_field().von_mises()
+
     def stress_at(self, r, z) -> AxisymmetricStress:
         """Recovered stress (over p0) at points (r, z) of the section (over a)."""
         pts = np.vstack([np.ravel(r), np.ravel(z)]).astype(float)

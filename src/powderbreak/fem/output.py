@@ -17,8 +17,8 @@ def vtu_bytes(solution, stress_scale=1.0, length_scale=1.0, displacement_scale=1
     import meshio
     problem = solution.problem
     mesh = problem.sphere.mesh
-    vertex = problem.scalar_basis.nodal_dofs[0]
-    sr, sz, st, trz = (stress_scale * c[vertex] for c in solution.nodal_stress)
+    v = solution.vertex_field()
+    sr, sz, st, trz = (stress_scale * c for c in (v.sigma_r, v.sigma_z, v.sigma_theta, v.tau_rz))
     s = AxisymmetricStress(sr, st, sz, trz)
     u = solution.displacement
     disp = displacement_scale * np.column_stack([u[problem.basis.nodal_dofs[0]],

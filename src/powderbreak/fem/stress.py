@@ -65,8 +65,7 @@ class Tension:
 def largest_tension(solution) -> Tension:
     """σ1 at the recovery nodes; the place is 'contact edge' (outer surface within 3 a_c of
     the pole), 'inner wall' (inner surface) or 'interior'."""
-    sr, sz, st, trz = solution.nodal_stress
-    s1 = AxisymmetricStress(sr, st, sz, trz).principal()[:, 0]
+    s1 = solution.nodal_field().principal()[:, 0]
     x = solution.problem.scalar_basis.doflocs
     k = int(np.argmax(s1))
     r, z = x[:, k]

@@ -38,8 +38,7 @@ def _failure_starts(problem, state, ac):
     in units of a, plus a von Mises map near the contact for the figure."""
     from ..fem.stress import largest_tension
     sol = problem.stress(state)
-    sr, sz, st, trz = sol.nodal_stress
-    field = hz.AxisymmetricStress(sr, st, sz, trz)
+    field = sol.nodal_field()
     x = sol.problem.scalar_basis.doflocs
     k = int(np.argmax(field.von_mises()))
     tension = largest_tension(sol)
@@ -49,12 +48,8 @@ def _failure_starts(problem, state, ac):
     points = {"pressure": (float(state.radii[int(np.argmax(state.pressure))]), 0.0, "surface"),
               "von_mises": (float(x[0, k]), float(1 - x[1, k]), vm_place),
               "tension": (tension.r, 1 - tension.z, tension.place)}
-    mesh = sol.problem.sphere.mesh
-    near = np.hypot(mesh.p[0], mesh.p[1] - 1.0) < 4 * ac
-    tri = mesh.t[:, np.all(near[mesh.t], axis=0)]
-    vertex = sol.problem.scalar_basis.nodal_dofs[0]
-    return {"points": points, "p": mesh.p, "t": tri, "vm": field.von_mises()[vertex],
-            "p0": state.peak_pressure}
+    p, tri, vm = sol.contact_map(4 * ac)
+    return {"points": points, "p": p, "t": tri, "vm": vm, "p0": state.peak_pressure}
 
 
 def run(ctx) -> StageResult:

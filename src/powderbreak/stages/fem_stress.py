@@ -68,13 +68,8 @@ def run(ctx) -> StageResult:
         problem = HertzProblem(_mesh_for(o, t, section, ac), nu, o.element_order, o.support)
         sol = problem.solve(ac)
         depth = np.linspace(0.0, min(1.0 if t is None else t * (1 - 1e-6), 10 * ac), 401)
-        mesh = problem.sphere.mesh
-        near = np.hypot(mesh.p[0], mesh.p[1] - 1.0) < 4 * ac
-        tri = mesh.t[:, np.all(near[mesh.t], axis=0)]
-        vertex = problem.scalar_basis.nodal_dofs[0]
-        sr, sz, st, trz = (c[vertex] for c in sol.nodal_stress)
-        cases.append(FemStressCase(t, depth, sol.axis_stress(depth), mesh.p,
-                                   hz.AxisymmetricStress(sr, st, sz, trz).von_mises(), tri,
+        points, tri, vm = sol.contact_map(4 * ac)
+        cases.append(FemStressCase(t, depth, sol.axis_stress(depth), points, vm, tri,
                                    problem.n_dofs))
         name = "solid" if t is None else f"hollow_t{t:g}"
         tension = largest_tension(sol)

@@ -45,11 +45,13 @@ def run(ctx) -> StageResult:
         q[f"limit_t{t:g}"] = Quantity(lim, "a_c/t", f"a_c/t where hollow (t/a = {t:g}) and solid "
                                       f"differ by {100 * o.tolerance:g} % of p0 (nan: not reached)")
     res.notes += verdict(study, real_ac, own)
+    smallest = min((c for c in study.cases if c.wall_thickness is None),
+                   key=lambda c: c.contact_radius)
+    vm_depth = smallest.depths["von_mises"][0.01] / smallest.contact_radius
     res.answers["solid_sphere"] = " ".join(
         [n for n in res.notes if n.startswith("The particles")]
-        + [f"The 1 % von Mises depth is about {study.solid(min(c.contact_radius for c in study.cases if c.wall_thickness is None)).depths['von_mises'][0.01] / min(c.contact_radius for c in study.cases if c.wall_thickness is None):.3g} a_c "
-           "for a solid sphere, against √99 ≈ 10 a_c for |σ_z| (the report's cylinders reach "
-           "much deeper, (5.9))."]
+        + [f"The 1 % von Mises depth is about {vm_depth:.3g} a_c for a solid sphere, against "
+           "√99 ≈ 10 a_c for |σ_z| (the report's cylinders reach much deeper, (5.9))."]
         + [n for n in res.notes if "stops holding" in n][:3])
     rows = {k: [] for k in ("wall_thickness", "contact_over_thickness", "contact_radius",
                             "vm_depth_10", "vm_depth_1", "sz_depth_10", "sz_depth_1",
@@ -77,7 +79,6 @@ def run(ctx) -> StageResult:
                                 "wall); hollow–solid difference in the contact zone; largest tension")
     # Oracle: the solid sphere's 1 % depth of |σ_z| against Huber, |σ_z| = p0/(1 + ζ²) = 0.01
     # at ζ = √99 (a half-space value; the finite sphere shifts it by O(a_c/a)).
-    smallest = min((c for c in study.cases if c.wall_thickness is None), key=lambda c: c.contact_radius)
     res.checks.append(Check("solid: |σ_z| falls to 1 % p0 at √99 a_c (Huber)",
                             abs(smallest.depths["sigma_z"][0.01] / smallest.contact_radius
                                 / np.sqrt(99) - 1), 0.02))
