@@ -1,11 +1,16 @@
-"""Frictionless contact against Hertz, the finite-sphere effect, two spheres, hollow shells."""
+"""Frictionless contact against Hertz, the finite-sphere effect, two spheres, hollow shells.
+
+Tolerances: against Hertz the force carries the finite-sphere effect (+0.38 % at a_c/a = 0.01,
+physics, not discretisation); a_c and p0 at the computed force measure the discretisation,
+measured at ≤ 6.6e-4 (a_c) and ≤ 1.2e-3 (p0) over load curves with a_c/8 elements."""
 
 import numpy as np
 import pytest
 
 from powderbreak import hertz as hz
-from powderbreak.errors import ParameterError
-from powderbreak.fem.contact import contact_edge, peak_from_profile, sphere_on_plane, two_spheres
+from powderbreak.errors import ParameterError, ValidityWarning
+from powderbreak.fem import contact as fc
+from powderbreak.fem.contact import sphere_gap, sphere_on_plane, two_spheres
 
 NU = 0.3
 E_PLANE = 1 / (1 - NU**2)        # E* of a sphere (E = 1) on a rigid plane
@@ -27,28 +32,81 @@ def plane_001():
 def test_solid_sphere_on_a_plane_against_hertz(plane_001):
     st = plane_001.solve(1e-4)                 # a_c/a = 0.01
     dp, dac, dp0 = hertz_errors(st)
-    assert abs(dp) < 0.01 and abs(dac) < 0.01 and abs(dp0) < 0.02
-    assert st.iterations < 10
+    assert 0.0 < dp < 0.005                    # the finite sphere is stiffer: +0.38 %
+    assert abs(dac) < 1e-3 and abs(dp0) < 2e-3
+    assert st.method == "edge" and st.iterations < 10
 
 
-def test_exact_complementarity(plane_001):
-    st = plane_001.solve(1e-4)
+def test_nodal_solution_is_exactly_complementary():
+    problem = sphere_on_plane((0.01,), method="nodal")
+    st = problem.solve(1e-4)
     lam = st.forces
-    gap = plane_001.h - st.approach + plane_001.S @ lam
+    gap = problem.h - st.approach + problem.S @ lam
     active = lam > 0
     assert np.all(lam >= 0)
     np.testing.assert_allclose(gap[active], 0.0, atol=1e-13)
     assert np.all(gap[~active] >= -1e-15)
 
 
-def test_contact_radius_and_peak_converge_under_refinement():
-    errors = []
-    for n in (2.0, 4.0, 8.0):
-        st = sphere_on_plane((0.01,), elements_per_contact=n).solve(1e-4)
-        errors.append(np.abs(hertz_errors(st)[1:]))
-    errors = np.array(errors)
-    assert np.all(errors[-1] < errors[0])
-    assert errors[-1].max() < 2e-3
+def test_edge_solution_is_complementary_at_the_nodes(plane_001):
+    """The disc solution: no tension on the disc, no overlap at the nodes outside it, and a
+    square-root edge (p² linear in r² near r = a_c)."""
+    st = plane_001.solve(1e-4)
+    gap = plane_001.h - st.approach + plane_001.S1 @ st.forces
+    outside = plane_001.r > st.contact_radius
+    assert np.all(st.pressure >= 0) and st.pressure[-1] == pytest.approx(0.0, abs=1e-15)
+    assert np.all(gap[outside] > 0)
+    r, p = st.radii[-4:-1], st.pressure[-4:-1]
+    slope = np.diff(p**2) / np.diff(r**2)
+    assert slope[0] == pytest.approx(slope[1], rel=0.05)
+
+
+def load_curve_errors(n, ac=0.01, points=19):
+    """Worst |a_c| and |p0| errors against Hertz at the computed force over approaches whose
+    contact radius runs from 0.6 to 1.0 of the design radius, on one mesh."""
+    problem = sphere_on_plane((ac,), elements_per_contact=n, candidate_factor=1.8)
+    errors = [hertz_errors(problem.solve(a**2))[1:] for a in np.linspace(0.6, 1.0, points) * ac]
+    return np.abs(errors).max(axis=0)
+
+
+def test_contact_radius_is_sub_element_accurate_over_a_load_curve():
+    """The issue's target is 0.3 % with a_c/8 elements wherever the edge falls; measured
+    6.6e-4 (the node-wise edge erred by 3.4 %)."""
+    worst = {n: load_curve_errors(n) for n in (4.0, 8.0, 16.0)}
+    assert worst[8.0][0] < 1e-3 and worst[8.0][1] < 2e-3
+    assert worst[16.0][0] < worst[8.0][0] < worst[4.0][0]
+    assert worst[16.0][1] < worst[8.0][1] < worst[4.0][1]
+
+
+def test_two_pressure_terms_resolve_a_thin_shell():
+    """A thin shell at a_c/t ≈ 0.46 presses a flatter-than-Hertz profile: with the second
+    term p0 on a_c/8 elements is within 0.05 % of a_c/32 elements (measured 0.01 %), while a
+    Hertz-shaped pressure alone is 0.3 % off."""
+    z = 1e-3
+    coarse = sphere_on_plane((0.002, 0.005, 0.0157), 0.02, candidate_factor=2.0)
+    fine = sphere_on_plane((0.002, 0.005, 0.0157), 0.02, candidate_factor=2.0,
+                           elements_per_contact=32)
+    p_fine = fine.solve(z).peak_pressure
+    assert coarse.solve(z).peak_pressure == pytest.approx(p_fine, rel=5e-4)
+    fine.pressure_terms = 1
+    assert abs(fine.solve(z).peak_pressure / p_fine - 1) > 2e-3
+
+
+def test_a_contact_that_is_not_a_disc_falls_back_with_a_warning(plane_001, monkeypatch):
+    original = fc.ContactProblem._disc
+
+    def tensile_edge(self, a, z):
+        c, B1, B2, area = original(self, a, z)
+        c = c.copy()
+        c[2] = -3 * abs(c[1])               # a pressure that turns negative inside the disc
+        return c, B1, B2, area
+
+    st = plane_001.solve(1e-4)
+    monkeypatch.setattr(fc.ContactProblem, "_disc", tensile_edge)
+    with pytest.warns(ValidityWarning, match="not a disc"):
+        fallback = plane_001.solve(1e-4)
+    assert fallback.method == "nodal"
+    assert fallback.force == pytest.approx(st.force, rel=0.01)
 
 
 def test_finite_sphere_effect_grows_smoothly():
@@ -96,11 +154,14 @@ def test_thinnest_wall_against_reissner():
     assert 0.4 < ratio[0] < ratio[1] < 1.0
 
 
-def test_pressure_recovery_helpers():
-    r = np.linspace(0, 1.2, 25)
-    p = np.sqrt(np.clip(1 - r**2, 0, None))
-    assert contact_edge(r, p) == pytest.approx(1.0, abs=1e-12)    # exact for Hertz's profile
-    assert peak_from_profile(r, 2 * p) == pytest.approx(2.0, rel=2e-3)
+def test_surface_trace_is_exact_for_quadratics_along_the_boundary(plane_001):
+    """P2 traces along each straight facet reproduce any quadratic in the facet coordinate
+    (here in r, on each facet) to round-off; the sphere's gap is r²/(2R) for r ≪ R."""
+    surface = plane_001.surface1
+    f = lambda r: 3.0 - 2.0 * r + 5.0 * r**2
+    r = np.linspace(0, surface.ends[-1], 57)
+    np.testing.assert_allclose(surface.matrix(r) @ f(surface.radii), f(r), rtol=1e-12)
+    assert sphere_gap(1e-3, 2.0) == pytest.approx(1e-6 / 4, rel=1e-6)
 
 
 def test_contact_leaving_the_candidate_zone_is_refused(plane_001):

@@ -2,36 +2,113 @@ r"""Frictionless unilateral contact of spheres under a prescribed approach (MODE
 
 Bodies are quarter sections (symmetric about their equator, u_z = 0 there), so the approach z
 is the relative motion of the sphere centres; each body is seen in its own frame with its
-pole at (0, R) and the contact pushing it along −z. Body 1's outer-boundary nodes near the
-pole are the candidate contact nodes; body 2 (another sphere, or nothing for a rigid plane) is
-interpolated at the same radii r_i along its own discrete surface (node to segment).
+pole at (0, R) and the contact pushing it along −z. Each body's outer-surface z-dofs near the
+pole carry the contact loads; their compliance S_k = E_k K_k⁻¹ E_kᵀ (E_k picks those dofs)
+comes from one factorisation and one block solve, and every later step only uses S_k.
 
-With contact forces λ ≥ 0 at the candidate nodes (z-components of the 2πr-weighted system),
-the displacement of body k is u_k = −X_k λ with X_k = K_k⁻¹ B_kᵀ: one factorisation of each
-stiffness, one block solve. The gap is
+Two discretisations of the contact condition share it:
 
-    g = h − z + S λ ≥ 0,   λ ≥ 0,   λ·g = 0,   S = Σ_k B_k K_k⁻¹ B_kᵀ (the contact compliance)
+1. **Node-wise** (the complementarity check and the bracket): forces λ ≥ 0 on body 1's
+   surface nodes r_i, body 2 traced at the same radii, g = h − z + S λ ≥ 0, λ·g = 0, solved
+   exactly by a primal–dual active set. Its contact edge can only sit on a node, and its
+   nodal forces alternate between vertex and midside nodes, so its a_c and p0 carry
+   first-order errors that depend on where the edge falls between nodes (±3 % in a_c, +0.2 %
+   in p0 with a_c/8 elements).
+2. **Edge-resolved Galerkin** (the answer): the pressure on the contact disc r < a is expanded
+   in the functions of the frictionless edge,
 
-with h_i the initial separation at r_i. A primal–dual active set (semi-smooth Newton) solves
-this linear complementarity problem exactly; every iteration and load step reuses S, so no
-further factorisation is done. The contact pressure is recovered from λ through the boundary
-mass matrix (weight 2πr on the projected area): M_b p = λ.
+       p(r) = c_0 / √(1 − ρ²) + √(1 − ρ²) Σ_{k≥1} c_k ρ^{2(k−1)},   ρ = r/a,
+
+   the moments of the gap ∫ g ρ^{2j} 2πr dr, j = 0 … K, vanish on the disc (on a half-space
+   such pressures give displacements polynomial in ρ² on the disc, Galin's theorem, so these
+   moments determine them; smooth test functions weight the edge, where the mesh is least
+   accurate, less than the basis itself would), a small dense system through S_k; and the
+   radius a is the root of c_0(a) = 0: no flat-punch singularity at a smooth frictionless
+   edge (Johnson §5.2, Sneddon). Hertz's pressure is the k = 1 term, so the representation
+   is exact for it; a_c is found to root precision, not to a node, and the loads on the mesh
+   are the consistent loads of a smooth pressure. The disc solution is
+   checked against the complementarity conditions (p ≥ 0 on the disc, g ≥ 0 at the nodes
+   outside it); where they fail (not a disc) the node-wise solution is returned with a
+   warning.
 
 Nondimensional: lengths over body 1's radius a, stresses over E1.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 
 from .._threads import blas_threads
-from .._validate import check_positive, check_real
-from ..errors import ParameterError
+from .._validate import check_choice, check_positive, check_real
+from scipy.optimize import brentq
+
+from ..errors import ParameterError, ValidityWarning
 from .hertz_loading import HertzProblem
 from .meshes import SphereMesh, sphere_section
+
+
+#: Smooth terms √(1 − ρ²) ρ^{2(k−1)} of the edge-resolved pressure besides the flat-punch
+#: term. Hertz needs one; a thin shell at a_c/t ≈ 0.5 needs a second (one term is 0.3 % off
+#: in p0 there); a third picks up more of the mesh's error near the edge than it adds
+#: (tests/fem/test_contact.py, reports/benchmarks/contact.md).
+PRESSURE_TERMS = 2
+#: Gauss points per segment of the disc between mesh vertices (8 gives the same a_c to 1e-6).
+SEGMENT_POINTS = 4
+_GAUSS = np.polynomial.legendre.leggauss(SEGMENT_POINTS)
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A body's outer surface near its pole: the z-dofs there (sorted by r), and the trace
+    u_z(r) = T(r) u along the discrete boundary (straight facets, P1 or P2 shape functions in
+    the facet coordinate), vectorised over r. Lengths in units of the body's radius."""
+
+    dofs: np.ndarray
+    radii: np.ndarray
+    heights: np.ndarray
+    starts: np.ndarray          # facet r at its lower and upper vertex, ascending
+    ends: np.ndarray
+    z_starts: np.ndarray
+    z_ends: np.ndarray
+    local: np.ndarray           # (facets, 2 or 3): index into ``dofs`` of lo, hi, midside
+    n_dofs: int                 # the body's total number of dofs (for sparse traces)
+
+    def locate(self, r):
+        r = np.asarray(r, float)
+        k = np.clip(np.searchsorted(self.starts, r, side="right") - 1, 0, len(self.starts) - 1)
+        if np.any(r > self.ends[-1] * (1 + 1e-12)) or np.any(r < -1e-15):
+            bad = r[(r > self.ends[-1] * (1 + 1e-12)) | (r < 0)][0]
+            raise ParameterError(f"radius {bad:g} lies outside the body's contact zone")
+        t = (r - self.starts[k]) / (self.ends[k] - self.starts[k])
+        return k, t
+
+    def shape(self, t):
+        if self.local.shape[1] == 3:
+            return np.stack([(1 - t) * (1 - 2 * t), t * (2 * t - 1), 4 * t * (1 - t)], axis=-1)
+        return np.stack([1 - t, t], axis=-1)
+
+    def matrix(self, r) -> np.ndarray:
+        """Dense T (len(r) × len(dofs)): u_z at radii r from the surface dofs."""
+        k, t = self.locate(r)
+        out = np.zeros((len(k), len(self.dofs)))
+        np.add.at(out, (np.arange(len(k))[:, None], self.local[k]), self.shape(t))
+        return out
+
+    def height(self, r) -> np.ndarray:
+        """z of the discrete (straight-facet) surface at radii r."""
+        k, t = self.locate(r)
+        return self.z_starts[k] + t * (self.z_ends[k] - self.z_starts[k])
+
+    def sparse(self, r):
+        """The same trace as a sparse matrix over all of the body's dofs."""
+        k, t = self.locate(r)
+        rows = np.repeat(np.arange(len(k)), self.local.shape[1])
+        cols = self.dofs[self.local[k]].ravel()
+        return sp.csr_matrix((self.shape(t).ravel(), (rows, cols)), shape=(len(k), self.n_dofs))
 
 
 @dataclass
@@ -47,51 +124,66 @@ class ContactBody:
     def __post_init__(self):
         self.problem = HertzProblem(self.sphere, self.poisson, self.order, "compression")
 
-    def surface(self, r_max):
-        """(dofs, r, z) of the z-dofs on the outer boundary with r < r_max, sorted by r,
-        lengths in units of this body's radius."""
-        b = self.problem.basis
-        m = self.sphere.mesh
+    def surface(self, r_max, cover=False) -> Surface:
+        """The outer surface's facets with r ≤ r_max (units of this body's radius), or with
+        ``cover`` every facet that reaches below r_max (so that the trace covers r_max)."""
+        b, m = self.problem.basis, self.sphere.mesh
         f = m.boundaries["outer"]
-        f = f[np.max(m.p[0, m.facets[:, f]], axis=0) <= r_max]
-        dofs = np.unique(b.get_dofs(f).all("u^2"))
+        v = m.facets[:, f]
+        r = m.p[0, v]
+        keep = (np.min(r, axis=0) < r_max) if cover else (np.max(r, axis=0) <= r_max * (1 + 1e-12))
+        f, v = f[keep], v[:, keep]
+        lo = np.where(m.p[0, v[0]] <= m.p[0, v[1]], v[0], v[1])
+        hi = np.where(m.p[0, v[0]] <= m.p[0, v[1]], v[1], v[0])
+        order = np.argsort(m.p[0, lo])
+        f, lo, hi = f[order], lo[order], hi[order]
+        cols = [b.nodal_dofs[1, lo], b.nodal_dofs[1, hi]]
+        if self.order == 2:
+            cols.append(b.facet_dofs[1, f])
+        global_local = np.stack(cols, axis=1)
+        dofs, local = np.unique(global_local, return_inverse=True)
         x = b.doflocs[:, dofs]
-        order = np.argsort(x[0])
-        return dofs[order], x[0, order], x[1, order], f
+        # sort the dofs by r (the local indices follow)
+        by_r = np.argsort(x[0], kind="stable")
+        rank = np.empty_like(by_r)
+        rank[by_r] = np.arange(len(by_r))
+        return Surface(dofs[by_r], x[0, by_r], x[1, by_r], m.p[0, lo], m.p[0, hi],
+                       m.p[1, lo], m.p[1, hi], rank[local.reshape(global_local.shape)],
+                       int(b.N))
 
     def trace_matrix(self, radii, r_max):
         """Sparse B (len(radii) × N): u_z of the outer surface at the given radii (units of
         this body's radius), along the discrete boundary; and the surface height there."""
-        b, m = self.problem.basis, self.sphere.mesh
-        f = m.boundaries["outer"]
-        f = f[(np.min(m.p[0, m.facets[:, f]], axis=0) <= r_max)]
-        v0, v1 = m.facets[:, f]
-        r0, r1 = m.p[0, v0], m.p[0, v1]
-        rows, cols, vals, height = [], [], [], np.empty(len(radii))
-        for i, r in enumerate(radii):
-            k = np.nonzero((np.minimum(r0, r1) <= r) & (r <= np.maximum(r0, r1)))[0]
-            if k.size == 0:
-                raise ParameterError(f"radius {r:g} lies outside body 2's contact zone")
-            k = k[0]
-            a, c = (v0[k], v1[k]) if r0[k] <= r1[k] else (v1[k], v0[k])
-            t = (r - m.p[0, a]) / (m.p[0, c] - m.p[0, a])
-            height[i] = m.p[1, a] + t * (m.p[1, c] - m.p[1, a])
-            if self.order == 2:
-                shape = ((1 - t) * (1 - 2 * t), t * (2 * t - 1), 4 * t * (1 - t))
-                dofs = (b.nodal_dofs[1, a], b.nodal_dofs[1, c], b.facet_dofs[1, f[k]])
-            else:
-                shape, dofs = (1 - t, t), (b.nodal_dofs[1, a], b.nodal_dofs[1, c])
-            rows += [i] * len(dofs)
-            cols += list(dofs)
-            vals += list(shape)
-        return sp.csr_matrix((vals, (rows, cols)), shape=(len(radii), b.N)), height
+        s = self.surface(r_max, cover=True)
+        return s.sparse(radii), s.height(radii)
+
+    def compliance(self, surface: Surface, scale: float):
+        """X = K⁻¹ Eᵀ / (E R) on the free dofs for the surface dofs (one block solve) and the
+        surface compliance S = E X; ``scale`` converts to body 1's units (1/R)."""
+        p = self.problem
+        if "K" not in p._cache:
+            p._solve_free(np.zeros(p.basis.N))           # factor once
+        n = len(surface.dofs)
+        free_rows = np.searchsorted(p.free, surface.dofs)
+        rhs = np.zeros((len(p.free), n), order="F")    # SuperLU solves columns in place
+        rhs[free_rows, np.arange(n)] = 1.0
+        x = np.zeros((p.basis.N, n))
+        x[p.free] = p._cache["K"](rhs)
+        x *= scale / self.modulus
+        return x, x[surface.dofs]
+
+
+def sphere_gap(r, radius):
+    """Initial separation of a sphere of ``radius`` below its tangent plane at radii r."""
+    return radius * (1.0 - np.sqrt(1.0 - (np.asarray(r) / radius) ** 2))
 
 
 @dataclass(frozen=True)
 class ContactState:
     """One load step: approach z, force P (units E1 a²), contact radius a_c and peak
-    pressure p0 from the recovered pressure, nodal forces λ, pressure p at radii r,
-    active-set iterations."""
+    pressure p0 (units E1), the pressure p at radii r, the loads on each body's surface dofs
+    (``forces``, ``forces_2``), the node-wise active set and its iterations, and which
+    discretisation gave the answer (``method``: "edge" or "nodal")."""
 
     approach: float
     force: float
@@ -100,8 +192,11 @@ class ContactState:
     radii: np.ndarray
     pressure: np.ndarray
     forces: np.ndarray
+    forces_2: np.ndarray | None
     iterations: int
     active: int
+    active_set: np.ndarray
+    method: str = "edge"
 
 
 @dataclass
@@ -111,80 +206,52 @@ class ContactProblem:
     body1: ContactBody
     body2: ContactBody | None = None
     candidate_radius: float = 0.1
-    _state: dict = field(default_factory=dict, repr=False)
+    method: str = "edge"
+    pressure_terms: int = PRESSURE_TERMS
 
     def __post_init__(self):
+        check_choice("contact method", self.method, ("edge", "nodal"))
+        check_choice("pressure_terms", self.pressure_terms, (1, 2, 3, 4))
         with blas_threads(1):       # many-right-hand-side solves of a modest factor
             self._set_up()
 
     def _set_up(self):
         rc = check_positive("candidate_radius", self.candidate_radius)
         b1 = self.body1
-        self.dofs, self.r, z1, facets = b1.surface(rc)
-        self.h = 1.0 - z1                                       # separation below the tangent plane
-        n = len(self.dofs)
-        B1 = sp.csr_matrix((np.ones(n), (np.arange(n), self.dofs)), shape=(n, b1.problem.basis.N))
-        self.X1 = self._solve_block(b1, B1)
-        self.S = (B1 @ self.X1).toarray() if sp.issparse(B1 @ self.X1) else B1 @ self.X1
+        self.surface1 = b1.surface(rc)
+        self.r = self.surface1.radii
+        self.X1, self.S1 = b1.compliance(self.surface1, 1.0)
+        self.h = 1.0 - self.surface1.heights                      # at the nodes (node-wise)
+        self.S = self.S1.copy()
+        self.surface2 = self.X2 = self.S2 = self.T2 = None
         if self.body2 is not None:
             R2 = self.body2.radius
-            B2, z2 = self.body2.trace_matrix(self.r / R2, rc / R2 * 1.05)
-            self.B2 = B2
-            # body 2 is meshed in its own units (radius R2 a, modulus E2): a force λ (units
-            # E1 a²) is λ/(E2 R2²) there, and its displacement times R2 is in units of a
-            self.X2 = self._solve_block(self.body2, B2) / R2
-            self.h = self.h + R2 * (1.0 - z2)
-            self.S = self.S + B2 @ self.X2
+            self.surface2 = self.body2.surface(rc / R2, cover=True)
+            # body 2 is meshed in its own units (radius R2 a, modulus E2): a force (units
+            # E1 a²) is f/(E2 R2²) there, and its displacement times R2 is in units of a
+            self.X2, self.S2 = self.body2.compliance(self.surface2, 1.0 / R2)
+            self.T2 = self.surface2.matrix(self.r / R2)
+            self.h = self.h + R2 * (1.0 - self.surface2.height(self.r / R2))
+            self.S = self.S + self.T2 @ self.S2 @ self.T2.T
         self.S = 0.5 * (self.S + self.S.T)
-        self._mass = self._boundary_mass(facets)
-
-    @staticmethod
-    def _solve_block(body, B):
-        """X = K⁻¹ Bᵀ / E on the free dofs (zero on the fixed ones), one block solve."""
-        p = body.problem
-        rhs = B.T.toarray()
-        x = np.zeros_like(rhs)
-        if "K" not in p._cache:
-            p._solve_free(np.zeros(p.basis.N))           # factor once
-        x[p.free] = p._cache["K"](rhs[p.free])
-        return x / body.modulus
-
-    def _boundary_mass(self, facets):
-        """The projection of the nodal forces onto continuous P1 pressures on the vertices:
-        M_b p = Ψ λ with M_b = ∫ ψ_j ψ_k 2πr dr (projected area) and Ψ_ji = ψ_j(r_i).
-
-        With P2 the nodal forces alternate between vertex and midside nodes (node-wise contact
-        constraints), and so would a pressure recovered on the P2 nodes; the P1 projection of
-        the same reaction functional is smooth and reproduces Hertz's profile."""
-        vertex = np.isin(self.dofs, self.body1.problem.basis.nodal_dofs[1])
-        rv = self.r[vertex]
-        n = len(rv)
-        psi = np.zeros((n, len(self.r)))
-        for j in range(n):
-            if j > 0:
-                left = (self.r >= rv[j - 1]) & (self.r <= rv[j])
-                psi[j, left] = (self.r[left] - rv[j - 1]) / (rv[j] - rv[j - 1])
-            if j < n - 1:
-                right = (self.r >= rv[j]) & (self.r <= rv[j + 1])
-                psi[j, right] = (rv[j + 1] - self.r[right]) / (rv[j + 1] - rv[j])
-        mass = np.zeros((n, n))
-        g, w = np.polynomial.legendre.leggauss(4)
-        for k in range(n - 1):
-            a0, a1 = rv[k], rv[k + 1]
-            x = 0.5 * (a1 - a0) * g + 0.5 * (a1 + a0)
-            weight = 0.5 * (a1 - a0) * w * 2 * np.pi * x
-            shape = np.array([(a1 - x) / (a1 - a0), (x - a0) / (a1 - a0)])
-            mass[k:k + 2, k:k + 2] += (shape * weight) @ shape.T
-        self.pressure_radii = rv
-        return np.linalg.solve(mass, psi)
+        # vertex radii: the breakpoints of the traces, where quadrature segments must end
+        breaks = [self.surface1.starts, self.surface1.ends]
+        if self.body2 is not None:
+            breaks += [self.surface2.starts * R2, self.surface2.ends * R2]
+        self._breaks = np.unique(np.concatenate(breaks))
 
     def solve(self, approach, active=None, max_iterations=100) -> ContactState:
-        """Solve the contact at approach z (over a) by the primal–dual active set method."""
+        """Solve the contact at approach z (over a): the node-wise complementarity problem by
+        a primal–dual active set, then (``method = "edge"``) the edge-resolved disc."""
         z = check_real("approach", approach, lower=0.0)
         with blas_threads(1):       # small dense solves: threads only cost here
-            return self._solve(z, active, max_iterations)
+            nodal = self._solve_nodal(z, active, max_iterations)
+            if self.method == "nodal" or nodal.active == 0:
+                return nodal
+            return self._solve_edge(z, nodal)
 
-    def _solve(self, z, active, max_iterations) -> ContactState:
+    # -- node-wise -------------------------------------------------------------------------
+    def _solve_nodal(self, z, active, max_iterations) -> ContactState:
         q = z - self.h                                 # S_AA λ_A = q_A on the active set
         act = (q > 0) if active is None else active.copy()
         c = 1.0 / np.mean(np.diag(self.S))
@@ -205,15 +272,104 @@ class ContactProblem:
         if act[-1]:
             raise ParameterError(f"approach z/a = {z:g}: the contact reaches the edge of the "
                                  f"candidate zone r < {self.candidate_radius:g} a; enlarge it")
-        p = self._mass @ lam
-        self._state["active"] = act
-        rv = self.pressure_radii
-        return ContactState(z, float(lam.sum()), contact_edge(rv, p), peak_from_profile(rv, p),
-                            rv, p, lam, it, int(act.sum()))
+        last = int(np.nonzero(act)[0].max()) if act.any() else 0
+        edge = float(self.r[min(last + 1, len(self.r) - 1)]) if act.any() else 0.0
+        # a node-wise pressure: the nodal forces over the tributary areas (alternating, a
+        # coarse estimate only)
+        area = self._tributary_areas()
+        p = np.where(act, lam / area, 0.0)
+        forces_2 = None if self.T2 is None else self.T2.T @ lam
+        return ContactState(z, float(lam.sum()), edge, float(p[:3].mean()) if act.any() else 0.0,
+                            self.r, p, lam, forces_2, it, int(act.sum()), act, "nodal")
+
+    def _tributary_areas(self):
+        mid = np.concatenate([[0.0], 0.5 * (self.r[1:] + self.r[:-1]), [self.r[-1]]])
+        return np.pi * (mid[1:] ** 2 - mid[:-1] ** 2)
+
+    # -- edge-resolved disc ------------------------------------------------------------------
+    def _disc(self, a, z):
+        """The Galerkin system on the disc r < a: coefficients c, the loads on each body's
+        surface dofs per basis function (B1, B2) and ∫ φ_j 2πr dr (area)."""
+        inner = self._breaks[(self._breaks > 0) & (self._breaks < a * (1 - 1e-12))]
+        theta = np.concatenate([[0.0], np.arcsin(inner / a), [0.5 * np.pi]])
+        g, w = _GAUSS
+        half = 0.5 * np.diff(theta)[:, None]
+        th = (half * g + 0.5 * (theta[1:] + theta[:-1])[:, None]).ravel()
+        wt = (half * w).ravel()
+        rq = a * np.sin(th)
+        cos = np.cos(th)
+        # φ_j(r) 2πr dr with r = a sin θ: the flat-punch term's 1/√(1−ρ²) cancels dr's cos θ
+        terms = self.pressure_terms
+        phi_cos = np.vstack([np.ones_like(th)] + [cos**2 * np.sin(th) ** (2 * k)
+                                                  for k in range(terms)])
+        dA = 2 * np.pi * a**2 * np.sin(th) * wt
+        weights = phi_cos * dA                                  # loads: φ_j 2πr dr
+        tests = np.vstack([np.sin(th) ** (2 * j) * cos for j in range(terms + 1)]) * dA
+        T1 = self.surface1.matrix(rq)
+        B1 = weights @ T1
+        S = (tests @ T1) @ self.S1 @ B1.T
+        gap0 = sphere_gap(rq, self.body1.radius)
+        B2 = None
+        if self.body2 is not None:
+            R2 = self.body2.radius
+            T2 = self.surface2.matrix(rq / R2)
+            B2 = weights @ T2
+            S = S + (tests @ T2) @ self.S2 @ B2.T
+            gap0 = gap0 + sphere_gap(rq, R2)
+        # the gap's moments ∫ g ρ^{2j} 2πr dr vanish on the disc
+        c = np.linalg.solve(S, z * tests.sum(axis=1) - tests @ gap0)
+        area = weights.sum(axis=1)
+        return c, B1, B2, area
+
+    def _solve_edge(self, z, nodal: ContactState) -> ContactState:
+        last = int(np.nonzero(nodal.active_set)[0].max())
+        r = self.r
+        lo = r[max(last - 2, 0)] if last >= 2 else 0.5 * r[last + 1]
+        hi = r[min(last + 3, len(r) - 1)]
+        f = lambda a: self._disc(a, z)[0][0]
+        flo, fhi = f(lo), f(hi)
+        for _ in range(20):                 # widen the bracket until the signs differ
+            if flo > 0 > fhi:
+                break
+            if flo <= 0:
+                lo *= 0.8
+                flo = f(lo)
+            if fhi >= 0:
+                hi = min(hi * 1.2, r[-1])
+                fhi = f(hi)
+        else:
+            return self._fallback(nodal, "no contact radius brackets the flat-punch term's zero")
+        a = brentq(f, lo, hi, xtol=1e-10 * hi, rtol=1e-10)
+        c, B1, B2, area = self._disc(a, z)
+        c[0] = 0.0
+        rho = np.linspace(0.0, 1.0, 81)
+        pressure = np.sqrt(1 - rho**2) * sum(c[k + 1] * rho ** (2 * k) for k in range(len(c) - 1))
+        forces = B1.T @ c
+        forces_2 = None if B2 is None else B2.T @ c
+        # complementarity of the disc solution: no tension on the disc, no overlap outside
+        gap = self.h - z + self.S1 @ forces
+        if B2 is not None:
+            gap = gap + self.T2 @ (self.S2 @ forces_2)
+        outside = r > a * 1.001
+        if pressure[:-1].min() < -1e-6 * pressure.max() or np.any(gap[outside] < -1e-6 * z):
+            return self._fallback(nodal, "the contact is not a disc with a smooth edge")
+        if a > r[-1] / 1.001:
+            raise ParameterError(f"approach z/a = {z:g}: the contact reaches the edge of the "
+                                 f"candidate zone r < {self.candidate_radius:g} a; enlarge it")
+        return ContactState(z, float(area @ c), float(a), float(pressure.max()), a * rho, pressure,
+                            forces, forces_2, nodal.iterations, nodal.active, nodal.active_set,
+                            "edge")
+
+    @staticmethod
+    def _fallback(nodal, why):
+        warnings.warn(f"contact at z/a = {nodal.approach:g}: {why}; using the node-wise "
+                      "solution (contact radius to a node, peak pressure ±1 %)", ValidityWarning,
+                      stacklevel=3)
+        return nodal
 
     def displacement(self, state: ContactState, body=1) -> np.ndarray:
         """Displacement dofs of body 1 or 2 (own frame, units of a) at a load step."""
-        return -(self.X1 if body == 1 else self.X2) @ state.forces
+        return -(self.X1 @ state.forces if body == 1 else self.X2 @ state.forces_2)
 
     def stress(self, state: ContactState, body=1):
         """Recovered stress (over E1) of a body at a load step, as an ElasticSolution."""
@@ -224,45 +380,18 @@ class ContactProblem:
                                b.modulus * b.problem._recover(u), state.force)
 
 
-def contact_edge(r, p):
-    """a_c from a recovered pressure: p² is linear in r² near a frictionless contact edge
-    (p ∝ (a_c − r)^{1/2}), so extrapolate p² through the last two positive nodes."""
-    positive = p > 0
-    k = int(np.argmin(positive)) - 1 if not positive.all() else len(p) - 1
-    if k < 1:
-        return float(r[max(k, 0) + 1]) if len(r) > 1 else 0.0
-    r2a, r2b, qa, qb = r[k - 1] ** 2, r[k] ** 2, p[k - 1] ** 2, p[k] ** 2
-    if qa <= qb:
-        return float(r[k])
-    return float(np.sqrt(r2b + qb * (r2b - r2a) / (qa - qb)))
-
-
-def peak_from_profile(r, p, nodes=4):
-    """p at the axis: near a frictionless contact p² is linear in r² (p = p0 (1 − r²/a_c²)^{1/2}
-    for Hertz), so p0² is the intercept of a straight-line fit of p² against r² on the first
-    nodes off the axis (the r-weighted projection determines the axis value itself poorly);
-    the form is exact for Hertz. What remains is the discretisation of the recovered
-    pressure, first order in the element size: +0.15 %, +0.085 %, +0.043 % of Hertz's p0
-    with 8, 16, 32 elements per a_c (a_c/a = 1e-3), hence the solid sphere's C ≈ 0.994 at
-    n = 8."""
-    use = slice(1, 1 + nodes)
-    if len(r) < nodes + 1 or p[nodes] <= 0:
-        return float(p.max())
-    intercept = np.polyfit(r[use] ** 2, p[use] ** 2, 1)[1]
-    return float(np.sqrt(intercept)) if intercept > 0 else float(p.max())
-
-
 def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,
-                    candidate_factor=1.6, **mesh_options) -> ContactProblem:
+                    candidate_factor=1.6, method="edge", **mesh_options) -> ContactProblem:
     """A sphere (radius 1, E = 1) against a rigid plane, meshed for the given a_c/a range."""
     radii = tuple(np.atleast_1d(contact_radii))
     sphere = sphere_section(radii, wall_thickness, "quarter", **mesh_options)
     return ContactProblem(ContactBody(sphere, 1.0, 1.0, poisson, order),
-                          candidate_radius=candidate_factor * max(radii))
+                          candidate_radius=candidate_factor * max(radii), method=method)
 
 
 def two_spheres(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=(0.3, 0.3),
-                walls=(None, None), order=2, candidate_factor=1.6, **mesh_options):
+                walls=(None, None), order=2, candidate_factor=1.6, method="edge",
+                **mesh_options):
     """Sphere 1 (radius 1, E = 1) against sphere 2 (radius α/a, modulus E2/E1), coaxial."""
     radii = tuple(np.atleast_1d(contact_radii))
     alpha = check_positive("radius_ratio", radius_ratio)
@@ -271,4 +400,4 @@ def two_spheres(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=(0.3
     b2 = ContactBody(sphere_section(tuple(x / alpha for x in radii),
                                     None if walls[1] is None else walls[1], "quarter",
                                     **mesh_options), alpha, modulus_ratio, poisson[1], order)
-    return ContactProblem(b1, b2, candidate_radius=candidate_factor * max(radii))
+    return ContactProblem(b1, b2, candidate_radius=candidate_factor * max(radii), method=method)

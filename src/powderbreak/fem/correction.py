@@ -9,9 +9,14 @@ the cheaper sphere-on-plane model: with E' = E/(1 − ν²), E* = E'/2, the thre
 σ_f = s E'/2, the pair's energy is twice the sphere's, and E_r = (π⁵/60) a*³ σ_f⁵/E*⁴ with
 a* = a/2. Other ratios solve the two coaxial spheres.
 
-The table is computed on demand, stored on disk keyed by its inputs and the package code, and
-interpolated by monotone cubics (PCHIP) in log C over log s, then log(a/α), then log(t/a), a
-solid sphere standing at t/a = 1. Outside the table: a clear error, never an extrapolation.
+The table is computed on demand and stored on disk keyed by its inputs and the package code,
+with its load curves. At any s, C of each tabulated (t/a, a/α) is evaluated from its load
+curve directly (a crossing and an exact power-law integral, no interpolation in s, so the
+jump of the tension criterion where σ_f passes the edge tension's local maximum on a thin
+shell is where the curve puts it); then monotone cubics (PCHIP) interpolate log C over
+log(a/α) and log(t/a), a solid sphere standing at t/a = 1. The grid ``values`` (at the
+tabulated strengths) is kept for maps and reports. Outside the table: a clear error, never an
+extrapolation.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from .. import hertz as hz
 from .._validate import check_choice, check_real
 from ..errors import ParameterError, ValidityWarning
 from .contact import sphere_on_plane, two_spheres
@@ -32,6 +38,9 @@ from .energy import CRITERIA, crossing, energy_to, load_curve
 
 DEFAULT_WALLS = (0.02, 0.05, 0.1, 0.2, 0.4, 1.0)       # t/a; 1.0 is the solid sphere
 DEFAULT_STRENGTHS = tuple(np.geomspace(1e-4, 1e-2, 9))  # s = σ_f/E* of the pair
+#: Candidate contact zone over the largest design radius: the ladder's last contact radius
+#: is about that radius, and each surface dof there costs one solve of the compliance.
+CANDIDATE_FACTOR = 1.25
 
 
 @dataclass(frozen=True)
@@ -57,8 +66,15 @@ class CorrectionTable:
             if not axis[0] * (1 - 1e-9) <= x <= axis[-1] * (1 + 1e-9):
                 raise ParameterError(f"{name} = {x:{fmt}} is outside the correction table "
                                      f"[{axis[0]:{fmt}}, {axis[-1]:{fmt}}]")
-        data = np.log(np.asarray(self.values[criterion]))
-        for axis, x in ((self.strengths, s), (self.ratios, q), (self.walls, t)):
+        if self.curves:
+            data = np.log([[correction_from_curve(self.curves[(w, r)], criterion, s, r,
+                                                  self.poisson) for r in self.ratios]
+                           for w in self.walls])
+            axes = ((self.ratios, q), (self.walls, t))
+        else:
+            data = np.log(np.asarray(self.values[criterion]))
+            axes = ((self.strengths, s), (self.ratios, q), (self.walls, t))
+        for axis, x in axes:
             data = _interpolate_last(data, np.log(axis), np.log(x))
         if not np.isfinite(data):
             raise ParameterError(f"criterion {criterion!r} is not reached in the table at "
@@ -109,11 +125,11 @@ def _curve(args):
     radii = tuple(np.geomspace(0.6 * ac.min(), 2.0 * ac.max(), 6))
     wall = None if t >= 1.0 else t
     if abs(q - 1.0) < 1e-12:
-        problem = sphere_on_plane(radii, wall, poisson, order, candidate_factor=2.0)
+        problem = sphere_on_plane(radii, wall, poisson, order, candidate_factor=CANDIDATE_FACTOR)
         z = z * a_star           # the plane problem's approach is half the mutual one
     else:
         problem = two_spheres(radii, 1.0 / q, 1.0, (poisson, poisson), (wall, wall), order,
-                              candidate_factor=2.0)
+                              candidate_factor=CANDIDATE_FACTOR)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ValidityWarning)
         curve = _curve_within_zone(problem, z, fields)
@@ -122,15 +138,19 @@ def _curve(args):
 
 def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
                 criteria=CRITERIA, order=2, progress=lambda it, **kw: it,
-                radius_ratios=(1.0,), workers=1) -> CorrectionTable:
+                radius_ratios=(1.0,), workers="auto") -> CorrectionTable:
     """Compute C on the (walls × a/α × strengths) grid for every criterion; the load curves
-    run on ``workers`` processes. One by default: forked after the parent has used its BLAS
-    threads, two workers took twice as long as one here (19.6 s against 10.0 s)."""
+    run on ``workers`` processes: "auto" takes two where the machine has two cores and this
+    is not already a worker process (a sweep's), one otherwise (measured in
+    reports/benchmarks/contact.md: 9.5 s on two workers against 13–14.5 s on one)."""
     from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing
+    import os
+    if workers == "auto":
+        nested = multiprocessing.parent_process() is not None
+        workers = 1 if nested else min(2, os.cpu_count() or 1, len(walls) * len(radius_ratios))
     fields = any(c != "pressure" for c in criteria)
     values = {c: np.full((len(walls), len(radius_ratios), len(strengths)), np.nan) for c in criteria}
-    e_prime = 1.0 / (1 - poisson**2)
-    sigma = np.asarray(strengths) * e_prime / 2
     cases = [(i, t, j, q) for i, t in enumerate(walls) for j, q in enumerate(radius_ratios)]
     jobs = [(t, q, tuple(strengths), poisson, order, fields) for _, t, _, q in cases]
     if workers > 1:
@@ -141,21 +161,33 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
         curves_list = [_curve(job) for job in progress(jobs, desc="correction table", unit="curve")]
     curves = {}
     for (i, t, j, q), curve in zip(cases, curves_list):
-        curves[(t, q)] = dataclasses.asdict(curve)
-        a_star = 1.0 / (1.0 + q)
-        e_r = np.pi**5 / 60 * a_star**3 * sigma**5 / (e_prime / 2) ** 4
-        scale = 2.0 if abs(q - 1.0) < 1e-12 else 1.0
+        curves[(float(t), float(q))] = dataclasses.asdict(curve)
         for crit in criteria:
-            for k, threshold in enumerate(sigma):
-                try:
-                    z_f = crossing(curve.approach, curve.measure(crit), threshold)
-                except ParameterError:
-                    continue          # exceeded at the first step: below the resolved range
-                if np.isfinite(z_f):
-                    values[crit][i, j, k] = scale * energy_to(curve.approach, curve.force, z_f) / e_r[k]
+            values[crit][i, j] = [correction_from_curve(curves[(float(t), float(q))], crit, s, q,
+                                                        poisson) for s in strengths]
     return CorrectionTable(float(poisson), tuple(float(w) for w in walls),
                            tuple(float(q) for q in radius_ratios),
                            tuple(float(s) for s in strengths), values, curves)
+
+
+def correction_from_curve(curve, criterion, strength, radius_ratio, poisson) -> float:
+    """C = E_c/E_r(5.8) at s = σ_f/E* from one load curve (a dict of its arrays, as stored in
+    the table) of particle 1 against a particle of radius ratio a/α; nan where the criterion
+    is not reached on the curve or is exceeded at its first step (below the resolved range)."""
+    a_star = 1.0 / (1.0 + radius_ratio)
+    e_star = 0.5 / (1 - poisson**2)                 # the pair's E* over E (one material)
+    sigma = strength * e_star
+    m = np.asarray(curve[criterion if criterion != "pressure" else "peak_pressure"])
+    try:
+        z_f = crossing(curve["approach"], m, sigma)
+    except ParameterError:
+        return float("nan")
+    if not np.isfinite(z_f):
+        return float("nan")
+    # equal particles: the plane problem's energy is one sphere's, the pair's is twice it
+    scale = 2.0 if abs(radius_ratio - 1.0) < 1e-12 else 1.0
+    e_r = float(hz.critical_energy_from_effective(a_star, e_star, sigma))
+    return scale * energy_to(curve["approach"], curve["force"], z_f) / e_r
 
 
 def _curve_within_zone(problem, z, fields):

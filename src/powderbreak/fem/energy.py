@@ -1,10 +1,16 @@
 r"""Failure along a computed load curve and the energy it takes (MODEL.md §7).
 
-A contact problem is solved at a ladder of approaches z; along the curve each failure measure
-m(z) rises monotonically: (i) ``pressure`` — the peak contact pressure (the report's σ_f);
+A contact problem is solved at a ladder of approaches z; along the curve three failure
+measures m(z) are recorded: (i) ``pressure`` — the peak contact pressure (the report's σ_f);
 (ii) ``von_mises`` — the largest von Mises stress; (iii) ``tension`` — the largest principal
-tension. The failure approach z_f solves m(z_f) = threshold (log–log interpolation between
-steps, refined by extra solves inside the bracket), and the energy to failure is
+tension. The first two rise monotonically with the load. The largest tension need not: on a
+thin shell (t/a ≤ 0.1) the contact-edge tension falls once membrane compression builds up,
+before the inner wall's bending tension takes over and rises. A brittle particle fails when a
+measure first reaches the threshold, so the failure approach z_f is the first crossing of
+m(z) = threshold (log–log interpolation between steps, refined by extra solves inside the
+bracket), and :meth:`LoadCurve.reached` — the largest value reached so far — is the monotone
+measure to tabulate; where the threshold passes a local maximum of the tension, z_f (and the
+energy) jump to the later branch. The energy to failure is
 
     E_c = ∫0^{z_f} P dz
 
@@ -37,26 +43,43 @@ class LoadCurve:
     iterations: np.ndarray
 
     def measure(self, criterion) -> np.ndarray:
+        """The failure measure of ``criterion`` at each step (nan where not computed)."""
         if criterion not in CRITERIA:
             raise ParameterError(f"criterion = {criterion!r}: allowed {', '.join(CRITERIA)}")
         return {"pressure": self.peak_pressure, "von_mises": self.von_mises,
                 "tension": self.tension}[criterion]
 
+    def reached(self, criterion) -> np.ndarray:
+        """The largest value of the measure reached up to each step (monotone; nan where not
+        computed): the particle fails where this first meets the threshold."""
+        m = self.measure(criterion)
+        ok = np.isfinite(m)
+        out = np.full_like(m, np.nan)
+        out[ok] = np.maximum.accumulate(m[ok])
+        return out
+
+
+#: Window of the contact-edge tension fit, in units of a_c: outside the edge zone that the
+#: recovered field smears, inside the zone graded with the contact (meshes.py, k = 3).
+EDGE_WINDOW = (1.5, 3.0)
+
 
 def edge_tension(solution, contact_radius, body):
-    """Principal tension at the contact edge, from the surface field just outside it.
+    """Principal tension at the contact edge, from the surface field outside it.
 
-    The tension peaks in a cusp at r = a_c on the surface, which a recovered field smears by an
-    amount that depends on where the edge falls between nodes (±20 % of the peak). Outside the
-    edge the surface stress is smooth and, like Hertz's (1 − 2ν)/3 p0 (a_c/r)², falls as r⁻²:
-    fit A/r² on 1.2 a_c ≤ r ≤ 2 a_c on the discrete surface and take A/a_c² (on the Huber
-    field this returns (1 − 2ν)/3 exactly; a depth of 0.02 a_c would cost 21 %).
+    The tension peaks in a cusp at r = a_c on the surface, which a recovered field smears. On
+    a half-space the surface tension outside any axisymmetric pressure is Boussinesq's
+    σ_r = (1 − 2ν) P/(2π r²) (for Hertz (1 − 2ν)/3 p0 (a_c/r)² with its value at the edge);
+    a finite sphere or shell adds a slower term. So σ1 is fitted by A/r² + B/r on 33 surface
+    points over 1.5–3 a_c and evaluated at a_c. On a solid sphere the result scatters by
+    0.3 % (standard deviation over a load curve, a_c/8 elements) about the half-space value;
+    at a_c/a = 0.01 it is 9 % below it, the finite sphere's own effect (converged in n).
     """
-    r = contact_radius * np.linspace(1.2, 2.0, 9)
-    _, height = body.trace_matrix(r, 2.5 * contact_radius)
+    r = contact_radius * np.linspace(*EDGE_WINDOW, 33)
+    height = body.surface(1.2 * r[-1], cover=True).height(r)
     s1 = solution.stress_at(r, height - 1e-9 * contact_radius).principal()[:, 0]
-    amplitude = float(np.linalg.lstsq((1 / r**2)[:, None], s1, rcond=None)[0][0])
-    return amplitude / contact_radius**2
+    (a, b), *_ = np.linalg.lstsq(np.column_stack([1 / r**2, 1 / r]), s1, rcond=None)
+    return float(a / contact_radius**2 + b / contact_radius)
 
 
 def _field_maxima(problem, state, bodies=(1,)):
@@ -71,7 +94,7 @@ def _field_maxima(problem, state, bodies=(1,)):
         s = sol.nodal_field()
         vm = max(vm, float(s.von_mises().max()))
         x = sol.problem.scalar_basis.doflocs
-        away = np.hypot(x[0], x[1] - 1.0) > 1.5 * state.contact_radius
+        away = np.hypot(x[0], x[1] - 1.0) > EDGE_WINDOW[0] * state.contact_radius
         s1 = max(s1, float(s.principal()[away, 0].max()),
                  edge_tension(sol, state.contact_radius, contact_body))
     return vm, s1
@@ -83,7 +106,7 @@ def load_curve(problem, approaches, fields=True) -> LoadCurve:
     rows, active = [], None
     for zk in z:
         st = problem.solve(zk, active)
-        active = problem._state["active"]
+        active = st.active_set
         vm, s1 = _field_maxima(problem, st) if fields else (np.nan, np.nan)
         rows.append((st.force, st.contact_radius, st.peak_pressure, vm, s1, st.iterations))
     f, ac, p0, vm, s1, it = map(np.array, zip(*rows))

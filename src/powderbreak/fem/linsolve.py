@@ -66,3 +66,4 @@ def factorize(matrix, solver: str = "auto"):
     """(b ↦ A⁻¹b, backend name) for the SPD matrix A; ``solver="auto"`` takes SuperLU."""
     name = "superlu" if solver == "auto" else solver
     return FACTORIZERS[name](matrix), name
+

@@ -8,11 +8,16 @@ Grading. A coarse Delaunay mesh of the section is refined (red–green–blue, l
 closure, so element angles stay bounded) until every element's longest edge is below the size
 field
 
-    h*(x) = min(h_max, h_wall, min over a_c of [a_c/n + g · max(0, |x − P| − k a_c)])
+    h*(x) = min(h_max, h_wall, min over a_c of [max(a_c, min(d, k a_c))/n + g · max(0, d − k a_c)])
 
-a uniform zone of size a_c/n within k a_c of the pole, then growth with slope g (a neighbour
-size ratio of about 1 + g). One mesh serves several contact radii at once, so the stiffness
-matrix is factored once for all of them. Hollow walls get at least ``wall_elements`` elements
+with d = |x − P|: a uniform zone of size a_c/n within a_c of the pole, then elements of size
+d/n (n elements per local length) out to k a_c, the zone where stresses are reported (k = 3),
+then growth with slope g (a neighbour size ratio of about 1 + g). Refining n therefore refines
+the whole zone out to k a_c, and the field there converges with n (with a fixed growth from
+a_c it would stall at 1–3 a_c). One mesh serves several contact radii at once, so the
+stiffness matrix is factored once for all of them; between two of them (a ratio of at most
+k) a contact radius a still has elements of about a/n at its edge, so a load curve is
+resolved between its design radii. Hollow walls get at least ``wall_elements`` elements
 through the thickness (h_wall = t/wall_elements).
 
 Vertices lie on the circles: every refinement moves new boundary vertices from the chords back
@@ -110,7 +115,7 @@ def _project_boundary(mesh, inner):
     x, z = p[0, nodes], p[1, nodes]
     rho = np.hypot(x, z)
     on_line = (x == 0.0) | (z == 0.0)
-    target = np.where(inner > 0 and True, np.where(rho < 0.5 * (1.0 + inner), inner, 1.0), 1.0)
+    target = np.where(rho < 0.5 * (1.0 + inner), inner, 1.0) if inner > 0 else np.ones_like(rho)
     move = ~on_line & (rho > 0)
     p[:, nodes[move]] *= (target[move] / rho[move])
     return type(mesh)(np.ascontiguousarray(p), mesh.t)
@@ -124,7 +129,9 @@ def size_field(x, contact_radii, elements_per_contact, growth, fine_zone, max_si
     d = np.hypot(x[0], x[1] - 1.0)
     h = np.full(x.shape[1], max_size)
     for ac in contact_radii:
-        h = np.minimum(h, ac / elements_per_contact + growth * np.maximum(0.0, d - fine_zone * ac))
+        zone = fine_zone * ac
+        h = np.minimum(h, np.maximum(ac, np.minimum(d, zone)) / elements_per_contact
+                       + growth * np.maximum(0.0, d - zone))
     far_wall = min(2.0 * wall_size, 0.5 * wall_thickness)
     return np.minimum(h, np.where(d < 5.0 * wall_thickness, wall_size, far_wall))
 
@@ -182,7 +189,7 @@ def tag_boundaries(mesh, inner, section, contact_radius):
 
 
 def sphere_section(contact_radii, wall_thickness=None, section="half", *,
-                   elements_per_contact=8, growth=0.5, fine_zone=1.0, max_size=0.09,
+                   elements_per_contact=8, growth=0.5, fine_zone=3.0, max_size=0.09,
                    wall_elements=4) -> SphereMesh:
     """Build a graded meridian section of a sphere of outer radius 1 (see
     :func:`build_sphere_section`); each argument set is built once per process and kept in
@@ -217,7 +224,7 @@ def _cached_build(key):
 
 
 def build_sphere_section(contact_radii, wall_thickness=None, section="half", *,
-                         elements_per_contact=8, growth=0.5, fine_zone=1.0, max_size=0.09,
+                         elements_per_contact=8, growth=0.5, fine_zone=3.0, max_size=0.09,
                          wall_elements=4) -> SphereMesh:
     """Build a graded meridian section of a sphere of outer radius 1.
 
@@ -228,7 +235,7 @@ def build_sphere_section(contact_radii, wall_thickness=None, section="half", *,
     section : 'half' (one contact, inertia) or 'quarter' (two opposite contacts).
     elements_per_contact : n, element size a_c/n at the contact.
     growth : g, size growth slope away from the fine zone (neighbour ratio ≈ 1 + g).
-    fine_zone : k, radius of the uniform zone around the pole in units of a_c.
+    fine_zone : k, radius (in a_c) of the zone graded as max(a_c, d)/n around the pole.
     max_size : largest element size (over a).   wall_elements : elements through the wall.
     """
     check_choice("section", section, SECTIONS)
