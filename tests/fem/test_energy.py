@@ -125,3 +125,61 @@ def test_table_on_two_processes_equals_one():
     kw = dict(walls=(0.4, 1.0), strengths=(1e-3, 3e-3), criteria=("pressure",))
     one, two = build_table(NU, workers=1, **kw), build_table(NU, workers=2, **kw)
     np.testing.assert_array_equal(np.asarray(one.values["pressure"]), np.asarray(two.values["pressure"]))
+
+
+def test_solid_sphere_correction_is_one_at_eight_elements():
+    """The pressure criterion's C of a solid sphere over the default strengths (a_c/a from
+    8e-5 to 8e-3) with the default a_c/8 elements: 1 within 1e-3 (the issue's target;
+    measured 0.99914 … 1.00004, the low end the finite sphere's own −0.09 %, which 32
+    elements per a_c give as 0.9987)."""
+    table = build_table(NU, walls=(1.0,), criteria=("pressure",))
+    c = np.asarray(table.values["pressure"])[0, 0]
+    np.testing.assert_allclose(c, 1.0, atol=1e-3)
+
+
+def test_tension_is_first_reached_on_a_thin_shell():
+    """On a thin shell the largest tension falls for a while under a growing load (membrane
+    compression at the contact edge before the inner wall's bending tension takes over);
+    ``reached`` is monotone, and failure is the first load where the tension meets the
+    threshold, so C jumps down to the later branch where σ_f passes the local maximum."""
+    from powderbreak.fem.correction import _curve, correction_from_curve
+    import dataclasses
+    strengths = tuple(np.geomspace(1e-4, 1e-2, 9))
+    curve = _curve((0.02, 1.0, strengths, NU, 2, True))
+    m, reached = curve.measure("tension"), curve.reached("tension")
+    ok = np.isfinite(m)
+    assert np.any(np.diff(m[ok]) < 0)                  # the physics: a dip
+    assert np.all(np.diff(reached[ok]) >= 0) and np.all(reached[ok] >= m[ok])
+    k = int(np.argmax(np.diff(m[ok]) < 0))             # the local maximum before the dip
+    peak = m[ok][k]
+    d = dataclasses.asdict(curve)
+    e_star = 0.5 / (1 - NU**2)
+    below, above = 0.999 * peak / e_star, 1.001 * peak / e_star
+    c_below = correction_from_curve(d, "tension", below, 1.0, NU)
+    c_above = correction_from_curve(d, "tension", above, 1.0, NU)
+    # E_c ∝ C σ^5 jumps up by far more than the 0.5 % that σ^5 changes
+    assert c_above * above**5 > 2.0 * c_below * below**5
+
+
+def test_correction_is_exact_in_strength_from_the_stored_curves(small_table):
+    """Between tabulated strengths C comes from each wall's load curve directly: at a
+    tabulated wall it equals the curve's own value, no interpolation in σ_f/E*."""
+    from powderbreak.fem.correction import correction_from_curve
+    s = 1.37e-3
+    want = correction_from_curve(small_table.curves[(0.4, 1.0)], "pressure", s, 1.0, NU)
+    assert small_table.correction(0.4, s) == pytest.approx(want, rel=1e-12)
+    grid = np.asarray(small_table.values["pressure"])[1, 0]
+    np.testing.assert_allclose([small_table.correction(0.4, x) for x in small_table.strengths],
+                               grid, rtol=1e-12)
+
+
+def test_edge_tension_is_boussinesq_on_a_small_contact():
+    """On a half-space the surface tension outside any axisymmetric pressure is
+    (1 − 2ν)P/(2π r²), so at the edge (1 − 2ν)P/(2π a_c²); a solid sphere at a_c/a ≤ 1e-3
+    is a half-space to < 0.3 % there (the finite-sphere term is 9 a_c/a): within 1.5 % at every
+    step (measured scatter 0.3 %, largest 0.6 %)."""
+    ac = 1e-3
+    problem = sphere_on_plane((0.3 * ac, ac), candidate_factor=1.3)
+    curve = load_curve(problem, np.geomspace((0.35 * ac) ** 2, ac**2, 6))
+    half_space = (1 - 2 * NU) * curve.force / (2 * np.pi * curve.contact_radius**2)
+    np.testing.assert_allclose(curve.tension / half_space, 1.0, atol=0.015)

@@ -82,7 +82,8 @@ def test_a_killed_run_leaves_the_previous_report_and_the_rerun_agrees(reference,
             assert _physics(json.loads((out / "summary.json").read_text())) == _physics(
                 json.loads((ref / "summary.json").read_text())), f"killed after {delay} s"
             break
-        assert proc.returncode in ((130, -signal.SIGINT) if sig == signal.SIGINT else (-sig,))
+        assert proc.returncode in ((130, -signal.SIGINT) if sig == signal.SIGINT else (-sig,)), \
+            (delay, err.decode()[-500:])
         if sig == signal.SIGINT and proc.returncode == 130:
             # (a signal before Python has started the package ends it with -SIGINT)
             assert b"Traceback" not in err and err.strip().count(b"\n") == 0, err

@@ -8,6 +8,7 @@ stderr and returns a non-zero exit code (2 for bad input, 1 for a failed run).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 
 from ..errors import PowderbreakError
@@ -48,12 +49,41 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def _watch_interrupts():
+    """Within the block, record SIGINT (and raise KeyboardInterrupt as Python does); yields
+    a function that says whether one arrived. Only where Python's own handler is in place
+    (the main thread); the previous handler is restored after."""
+    import signal
+    import threading
+    seen = []
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield lambda: False
+        return
+
+    def handler(signum, frame):
+        seen.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield lambda: bool(seen)
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def main(argv=None) -> int:
     """Entry point of the console script; returns the exit code: 0 done, 1 a failed run,
     2 bad input, 130 interrupted. Every error is one or two lines; ``--debug`` shows the
     traceback."""
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
+    with _watch_interrupts() as interrupted:
+        return _main(argv, debug, interrupted)
+
+
+def _main(argv, debug, interrupted) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -74,6 +104,12 @@ def main(argv=None) -> int:
         print("powderbreak: interrupted; the previous report is left as it was", file=sys.stderr)
         return 130
     except Exception as exc:         # a failed computation: one line, the traceback on --debug
+        if interrupted():
+            # Ctrl-C inside a C extension's import or a callback surfaces as another error
+            # (ImportError "initialization failed"): it is still the interrupt
+            print("powderbreak: interrupted; the previous report is left as it was",
+                  file=sys.stderr)
+            return 130
         if debug:
             raise
         first = str(exc).splitlines()[0] if str(exc) else ""

@@ -3,8 +3,11 @@ resolution for a needed accuracy:
 
 * ``fe_stress`` — the Hertz-loaded solid sphere (P2, graded), max shear on the axis against
   the Huber value 0.310 p0 (ν = 0.3, a_c/a = 1e-4, where the finite-sphere effect is 1e-4);
+* ``fe_zone`` — the same, the largest error of σ_r and σ_z on the axis at 1–3 a_c (the zone
+  where stresses are reported), over p0;
 * ``contact`` — the sphere on a rigid plane, the worst contact-radius error against Hertz over
   a load curve on one mesh;
+* ``contact_peak`` — the same load curve, the worst peak-pressure error;
 * ``transport`` — the bend-transport ODE (a = 50 µm), exit state against a tight reference;
 * ``population`` — the fixed-pivot breakage equation, Ziff & McGrady's S = x, the cumulative
   number at t = 1 (second order);
@@ -25,7 +28,8 @@ import numpy as np
 
 from .timing import median_time
 
-STUDY_STAGES = {"fe_stress": ("fem_stress", "stress_depth"), "contact": ("corrected_energy",),
+STUDY_STAGES = {"fe_stress": ("fem_stress", "stress_depth"), "fe_zone": ("stress_depth",),
+                "contact": ("corrected_energy",), "contact_peak": ("corrected_energy",),
                 "transport": ("drift",), "population": ("psd_evolution",),
                 "tracking_step": ("line_transport",), "tracking_entry": ("line_transport",)}
 
@@ -47,11 +51,32 @@ def fe_stress(repeats):
     return rows
 
 
-def contact(repeats):
+def fe_zone(repeats):
+    """The axis stress at 1–3 a_c against Huber (a_c/a = 1e-4): the mesh is graded as
+    max(a_c, d)/n out to 3 a_c, so this zone converges with n too."""
+    from .. import hertz as hz
+    from ..fem.hertz_loading import HertzProblem
+    from ..fem.meshes import sphere_section
+    ac, rows = 1e-4, []
+    d = np.linspace(ac, 3 * ac, 201)
+    sig_r, sig_z = hz.huber_axis_stress(d, ac, 1.0, 0.3)
+    for n in (4.0, 8.0, 16.0, 32.0):
+        def solve():
+            sol = HertzProblem(sphere_section((ac,), None, "half", elements_per_contact=n),
+                               0.3).solve(ac)
+            s = sol.axis_stress(d)
+            return sol.problem.n_dofs, max(np.abs(s.sigma_r - sig_r).max(),
+                                           np.abs(s.sigma_z - sig_z).max())
+        t, (dofs, err) = median_time(solve, repeats)
+        rows.append({"knob": f"{n:g} elements per a_c ({dofs} unknowns)", "seconds": t,
+                     "error": float(err)})
+    return rows
+
+
+def _contact_curve(quantity, repeats):
     """Sphere on a rigid plane meshed for a_c/a = 0.01, solved at 9 approaches whose Hertz
-    contact radius runs from 0.6 to 1.0 of it: the worst contact-radius error against Hertz at
-    the computed force over the whole load curve (not only where the edge sits on the vertex
-    the mesh places at the design radius)."""
+    contact radius runs from 0.6 to 1.0 of it: the worst error of a_c or p0 against Hertz at
+    the computed force over the whole load curve (wherever the edge falls between nodes)."""
     from .. import hertz as hz
     from ..fem.contact import sphere_on_plane
     ac, rows = 0.01, []
@@ -63,13 +88,23 @@ def contact(repeats):
             worst = 0.0
             for a in targets:
                 st = problem.solve(a**2)
-                worst = max(worst, abs(st.contact_radius
-                                       / float(hz.contact_radius(st.force, 1.0, e_star)) - 1))
+                a_h = float(hz.contact_radius(st.force, 1.0, e_star))
+                got, want = ((st.contact_radius, a_h) if quantity == "contact_radius" else
+                             (st.peak_pressure, float(hz.peak_pressure(st.force, a_h))))
+                worst = max(worst, abs(got / want - 1))
             return worst
         t, err = median_time(solve, repeats)
         rows.append({"knob": f"{n:g} elements per a_c (9 approaches)", "seconds": t,
                      "error": err})
     return rows
+
+
+def contact(repeats):
+    return _contact_curve("contact_radius", repeats)
+
+
+def contact_peak(repeats):
+    return _contact_curve("peak_pressure", repeats)
 
 
 def transport(repeats):
@@ -165,13 +200,16 @@ def tracking_entry(repeats):
     return rows
 
 
-STUDIES = {"fe_stress": fe_stress, "contact": contact, "transport": transport,
+STUDIES = {"fe_stress": fe_stress, "fe_zone": fe_zone, "contact": contact,
+           "contact_peak": contact_peak, "transport": transport,
            "population": population, "tracking_step": tracking_step,
            "tracking_entry": tracking_entry}
 DESCRIPTIONS = {
     "fe_stress": "FE stress (P2 graded): max-shear error against Huber, a_c/a = 1e-4",
+    "fe_zone": "FE stress (P2 graded): largest axis σ_r, σ_z error at 1–3 a_c over p0",
     "contact": "contact: worst a_c error against Hertz over 9 approaches on one mesh "
                "(a_c/a 0.006–0.01)",
+    "contact_peak": "contact: worst p0 error against Hertz over the same 9 approaches",
     "transport": "bend transport ODE, a = 50 µm: relative exit error against rtol 1e-12",
     "population": "population balance (fixed pivot): cumulative number error, Ziff–McGrady "
                   "S = x, t = 1",
@@ -209,7 +247,9 @@ def run_convergence(out_dir="reports/convergence", repeats=3, studies=tuple(STUD
 #: what each study's error is: the norm and what it is relative to (the figure's y labels)
 ERROR_MEASURES = {
     "fe_stress": "|τ_max/p0 − 0.310| / 0.310",
+    "fe_zone": "max over 1–3 a_c |σ − σ_Huber| / p0",
     "contact": "max over approaches |a_c/a_c,Hertz − 1|",
+    "contact_peak": "max over approaches |p0/p0,Hertz − 1|",
     "transport": "|ξ_exit − ξ_ref| / |Δξ_ref|",
     "population": "max_x |N(>x) − N_exact(>x)| / M0",
     "tracking_step": "max over entries, sizes of rel. error (t₁, v_n)",
