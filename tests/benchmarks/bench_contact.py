@@ -111,14 +111,13 @@ def main(argv=None):
               "model difference from the half-space, not a discretisation error).", "",
               "## Over a load curve (what to quote)", "",
               "19 approaches on one mesh, a_c from 0.6 to 1.0 of the design radius, P2; the "
-              "worst error over the curve. The node-wise solution's edge sits on a node and its "
-              "nodal forces alternate (its p0 from a fit of p² against r² on the recovered "
-              "pressure); the edge-resolved one is what the package uses.", "",
+              "worst error over the curve. The node-wise solution puts the edge halfway between "
+              "the last node in contact and the first free one; the edge-resolved one is what "
+              "the package uses.", "",
               "| elements per a_c | worst a_c error, edge-resolved | worst a_c error, "
-              "node-wise | worst p0 error, edge-resolved | worst p0 error, node-wise |",
-              "|---|---|---|---|---|"]
+              "node-wise | worst p0 error, edge-resolved |", "|---|---|---|---|"]
     lines += [f"| {n:g} | {curve[n, 'edge'][0]:.2e} | {curve[n, 'nodal'][0]:.2e} | "
-              f"{curve[n, 'edge'][1]:.2e} | {curve[n, 'nodal'][1]:.2e} |" for n in (4.0, 8.0, 16.0)]
+              f"{curve[n, 'edge'][1]:.2e} |" for n in (4.0, 8.0, 16.0)]
     lines += ["", f"Target: ≤ 3e-3 at 8 elements per a_c; previously {PREVIOUS['worst_ac_8']:.2e}.",
               "",
               "## Correction table (default grid: 6 walls × 9 strengths × 3 criteria)", "",

@@ -10,10 +10,10 @@ Two discretisations of the contact condition share it:
 
 1. **Node-wise** (the complementarity check and the bracket): forces λ ≥ 0 on body 1's
    surface nodes r_i, body 2 traced at the same radii, g = h − z + S λ ≥ 0, λ·g = 0, solved
-   exactly by a primal–dual active set. Its contact edge can only sit on a node, and its
-   nodal forces alternate between vertex and midside nodes, so its a_c and p0 carry
-   first-order errors that depend on where the edge falls between nodes (±3 % in a_c, +0.2 %
-   in p0 with a_c/8 elements).
+   exactly by a primal–dual active set. Its contact edge can only sit between two nodes, and
+   its nodal forces alternate between vertex and midside nodes, so its a_c and p0 carry
+   first-order errors that depend on where the edge falls (±3–6 % in a_c with a_c/8
+   elements; a pressure recovered from the forces and fitted was +0.2 % off in p0).
 2. **Edge-resolved Galerkin** (the answer): the pressure on the contact disc r < a is expanded
    in the functions of the frictionless edge,
 
@@ -272,19 +272,20 @@ class ContactProblem:
         if act[-1]:
             raise ParameterError(f"approach z/a = {z:g}: the contact reaches the edge of the "
                                  f"candidate zone r < {self.candidate_radius:g} a; enlarge it")
-        last = int(np.nonzero(act)[0].max()) if act.any() else 0
-        edge = float(self.r[min(last + 1, len(self.r) - 1)]) if act.any() else 0.0
-        # a node-wise pressure: the nodal forces over the tributary areas (alternating, a
-        # coarse estimate only)
-        area = self._tributary_areas()
-        p = np.where(act, lam / area, 0.0)
+        force = float(lam.sum())
+        if act.any():
+            last = int(np.nonzero(act)[0].max())
+            # the edge halfway between the last node in contact and the first free one; a
+            # Hertz-shaped pressure of the same force (the nodal forces alternate between
+            # vertex and midside nodes, so they give no better profile)
+            edge = 0.5 * float(self.r[last] + self.r[min(last + 1, len(self.r) - 1)])
+            p0 = 1.5 * force / (np.pi * edge**2)
+        else:
+            edge = p0 = 0.0
+        p = p0 * np.sqrt(np.clip(1 - (self.r / max(edge, 1e-300)) ** 2, 0, None))
         forces_2 = None if self.T2 is None else self.T2.T @ lam
-        return ContactState(z, float(lam.sum()), edge, float(p[:3].mean()) if act.any() else 0.0,
-                            self.r, p, lam, forces_2, it, int(act.sum()), act, "nodal")
-
-    def _tributary_areas(self):
-        mid = np.concatenate([[0.0], 0.5 * (self.r[1:] + self.r[:-1]), [self.r[-1]]])
-        return np.pi * (mid[1:] ** 2 - mid[:-1] ** 2)
+        return ContactState(z, force, edge, p0, self.r, p, lam, forces_2, it, int(act.sum()),
+                            act, "nodal")
 
     # -- edge-resolved disc ------------------------------------------------------------------
     def _disc(self, a, z):
@@ -363,7 +364,7 @@ class ContactProblem:
     @staticmethod
     def _fallback(nodal, why):
         warnings.warn(f"contact at z/a = {nodal.approach:g}: {why}; using the node-wise "
-                      "solution (contact radius to a node, peak pressure ±1 %)", ValidityWarning,
+                      "solution (contact radius to half a node spacing, a Hertz-shaped pressure)", ValidityWarning,
                       stacklevel=3)
         return nodal
 
