@@ -17,6 +17,13 @@ def _shared_cache(_session_cache, monkeypatch):
     monkeypatch.setenv("POWDERBREAK_CACHE", str(_session_cache))
 
 
+@pytest.fixture(scope="session")
+def default_correction_table(_session_cache):
+    """The default correction table (ν = 0.3), built once per session into the shared cache."""
+    from powderbreak.fem.correction import correction_table
+    return correction_table(0.3, cache_dir=_session_cache)
+
+
 @pytest.fixture
 def table3():
     from powderbreak.parameter_sets import PARAMETER_SETS

@@ -33,15 +33,23 @@ def test_readme_scene_is_valid():
 
 
 @pytest.mark.slow
-def test_readme_python_snippets_run():
+def test_readme_python_snippets_run(default_correction_table, monkeypatch):
+    """The README's snippets run and give the numbers it states; the correction table comes
+    from the session's disk cache (built once by the fixture), never from a module global an
+    earlier test left, so the test takes the same time alone and in the suite."""
+    from powderbreak.fem import correction
+    monkeypatch.setattr(correction, "_TABLES", {})
     first, second = _blocks("python")
     namespace = {}
     exec(compile(first, "README.md", "exec"), namespace)
-    corrected = eval(second.strip(), namespace)          # builds the correction table (~12 s)
-    base = namespace["hertz"].critical_energy(50e-6, 50e-6, namespace["p"].material)
-    assert float(corrected / base) == pytest.approx(1.0, abs=0.01)
-    e = namespace["hertz"].critical_energy(50e-6, 50e-6, namespace["p"].material)
-    assert float(e) == pytest.approx(3.37e-22, rel=2e-3)
+    corrected = eval(second.strip(), namespace)
+    p = namespace["p"]
+    base = namespace["hertz"].critical_energy(50e-6, 50e-6, p.material)
+    assert float(base) == pytest.approx(3.37e-22, rel=2e-3)        # the README's (5.8)
+    e_star = float(namespace["hertz"].effective_modulus_from_pair(p.material))
+    wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
+    c = default_correction_table.correction(wall, p.material.contact_yield_stress / e_star)
+    assert float(corrected / base) == pytest.approx(c, rel=1e-12)
     sol = namespace["sol"]
     assert sol.force == pytest.approx(2 / 3 * 3.141592653589793 * 0.01**2, rel=1e-3)
 

@@ -39,15 +39,52 @@ def main(argv=None):
         rows.append((name, t))
     lines += ["## Fracture-rate kernel, 256 bins (pair matrices and breakage integral)", "",
               "| model | ms |", "|---|---|"] + [f"| {n} | {t * 1e3:.2f} |" for n, t in rows]
-    a100 = np.geomspace(5e-6, 5e-4, 100)
-    x = 4 / 3 * np.pi * a100**3
+    lines_100, _ = _line(100, args.repeats, p)
+    lines_256, t256 = _line(256, args.repeats, p)
+    lines += ["", "## Population balance, 20 bends (and 20 straight runs)", "",
+              "| bins | ms (median) | volume drift | right-hand sides | broken fraction |",
+              "|---|---|---|---|---|", lines_100, lines_256, "",
+              f"Target (issue 12): 256 bins through 20 bends ≤ 0.3 s under load; measured "
+              f"{t256:.2f} s here (idle); previously 13.4 s with OpenBLAS's default threads "
+              "(5–25 s), 0.57 s single-threaded. reports/benchmarks/threads.md has the loaded "
+              "case."]
+    from powderbreak.studies.convergence import population
+    conv = population(max(1, args.repeats // 2))
+    lines += ["", "## Error against run time, Ziff–McGrady S = x, n0 = e^-x, t = 1", "",
+              "The largest error of the cumulative number above each cell edge, over M0 (the "
+              "first cell left out: it keeps the volume of the fragments below the first pivot, "
+              "not their number, which is what made the total M0 converge at order 1.5).", "",
+              "| bins | ms | error |", "|---|---|---|"]
+    lines += [f"| {r['knob']} | {r['seconds'] * 1e3:.1f} | {r['error']:.2e} |" for r in conv]
+    bins = [int(r["knob"].split()[0]) for r in conv]
+    rate = -np.polyfit(np.log(bins), np.log([r["error"] for r in conv]), 1)[0]
+    lines += ["", f"Observed order in the number of bins: {rate:.2f} (second order expected)."]
+    (out / "population.md").write_text("\n".join(lines) + "\n")
+    from powderbreak.report.figures import new_figure, save, tidy
+    fig, ax = new_figure(width=5.5, height=4.0)
+    ax.loglog([r["seconds"] for r in conv], [r["error"] for r in conv], "o-")
+    for n, r in zip(bins, conv):
+        ax.annotate(str(n), (r["seconds"], r["error"]), fontsize=8)
+    ax.set_xlabel("run time (s)")
+    ax.set_ylabel("max |N(>x) − N_exact(>x)| / M0")
+    ax.set_title("fixed pivot, binary uniform, S = x")
+    tidy(ax)
+    save(fig, out / "population.png")
+    print("\n".join(lines))
+
+
+def _line(n, repeats, p):
+    """The 20-bend line on n bins (Vogel–Peukert, drift relative speeds); a table row and
+    the median time."""
+    a = np.geomspace(5e-6, 5e-4, n)
+    x = 4 / 3 * np.pi * a**3
     stats = co.collision_statistics(
-        a100, co.terminal_drift_relative_speeds(tr.drift_velocity(a100, 300.0, 1.81e-5, 2.0, 20.0),
-                                                0.04),
-        300.0, hz.critical_energy(a100[:, None], a100[None, :], p.material),
+        a, co.terminal_drift_relative_speeds(tr.drift_velocity(a, 300.0, 1.81e-5, 2.0, 20.0),
+                                             0.04),
+        300.0, hz.critical_energy(a[:, None], a[None, :], p.material),
         co.breakage_model("vogel_peukert", f_mat=10.0))
     from powderbreak import psd
-    n0 = psd.number_from_volume(a100, psd.lognormal_volume(a100, 2e-4, 1.6), 0.005)
+    n0 = psd.number_from_volume(a, psd.lognormal_volume(a, 2e-4, 1.6), 0.005)
     segs = [item for i in range(20) for item in ((f"straight {i}", 0.25), (f"bend {i}", 0.04))]
     KI = stats.kernel * stats.breakage
 
@@ -55,38 +92,10 @@ def main(argv=None):
         return pb.integrate(x, n0, pb.binary_uniform(),
                             lambda k, N: KI @ N if k % 2 else np.zeros_like(N), segs, rtol=1e-6,
                             jacobian=lambda k, N: KI if k % 2 else np.zeros_like(KI))
-    t_line, state = median_time(line, args.repeats)
-    lines += ["", "## Population balance, 20 bends (and 20 straight runs), 100 bins", "",
-              f"{t_line * 1e3:.0f} ms (median); volume drift {abs(state.volume[-1] / state.volume[0] - 1):.1e}; "
-              f"{state.nfev} right-hand-side evaluations; "
-              f"broken fraction {state.broken_fraction()[-1]:.3f}."]
-    conv = []
-    for n in (25, 50, 100, 200, 400):
-        edges = np.geomspace(1e-4, 40.0, n + 1)
-        xx = np.sqrt(edges[1:] * edges[:-1])
-        start = np.exp(-edges[:-1]) - np.exp(-edges[1:])
-        t, st = median_time(lambda: pb.integrate(xx, start, pb.binary_uniform(), lambda k, N: xx,
-                                           [("t", 1.0)], rtol=1e-10), max(1, args.repeats // 2))
-        exact = 2.0 * (np.exp(-2 * edges[0]) - np.exp(-2 * edges[-1]))
-        conv.append((n, t, abs(st.number[-1].sum() / exact - 1)))
-    lines += ["", "## Error against run time, Ziff–McGrady S = x, n0 = e^-x, t = 1 (number)", "",
-              "| bins | ms | relative error of M0 |", "|---|---|---|"]
-    lines += [f"| {n} | {t * 1e3:.1f} | {e:.2e} |" for n, t, e in conv]
-    rate = -np.polyfit(np.log([c[0] for c in conv]), np.log([c[2] for c in conv]), 1)[0]
-    lines += ["", f"Observed order in the number of bins: {rate:.2f}."]
-    (out / "population.md").write_text("\n".join(lines) + "\n")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
-    ax.loglog([c[1] for c in conv], [c[2] for c in conv], "o-")
-    for n, t, e in conv:
-        ax.annotate(str(n), (t, e), fontsize=8)
-    ax.set_xlabel("run time (s)")
-    ax.set_ylabel("relative error of M0")
-    ax.set_title("fixed pivot, binary uniform, S = x")
-    fig.savefig(out / "population.png", dpi=110)
-    print("\n".join(lines))
+    t, state = median_time(line, repeats)
+    row = (f"| {n} | {t * 1e3:.0f} | {abs(state.volume[-1] / state.volume[0] - 1):.1e} | "
+           f"{state.nfev} | {state.broken_fraction()[-1]:.3f} |")
+    return row, t
 
 
 if __name__ == "__main__":

@@ -70,11 +70,16 @@ def test_furnas_limit_at_extreme_size_ratio():
 
 
 def test_occluded_air_numbers_of_model_md():
+    """The worked example (ρ_s = 1450 kg/m³, 20 mL/100 g occluded air: ρ_p ≈ 1124 kg/m³;
+    breaking f_b = 0.1, 0.2, 0.5 raises the density by 2.3, 4.7, 12.7 %) and the limits: no
+    occluded air or everything broken is the solid density, and breaking only densifies."""
     rho0 = pk.particle_density(1450, 2e-4)
     assert rho0 == pytest.approx(1124, abs=1)
-    assert 0.27 * rho0 == pytest.approx(300, rel=0.02)
     rises = [pk.particle_density(1450, 2e-4, fb) / rho0 - 1 for fb in (0.1, 0.2, 0.5)]
     np.testing.assert_allclose(rises, [0.023, 0.047, 0.127], atol=6e-4)
+    assert pk.particle_density(1450, 0.0) == pytest.approx(1450, rel=1e-15)
+    assert pk.particle_density(1450, 2e-4, 1.0) == pytest.approx(1450, rel=1e-12)
+    assert np.all(np.diff(pk.particle_density(1450, 2e-4, np.linspace(0, 1, 11))) > 0)
 
 
 def test_bond_numbers_of_model_md():

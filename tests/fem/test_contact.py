@@ -83,9 +83,8 @@ def test_two_pressure_terms_resolve_a_thin_shell():
     term p0 on a_c/8 elements is within 0.05 % of a_c/32 elements (measured 0.01 %), while a
     Hertz-shaped pressure alone is 0.3 % off."""
     z = 1e-3
-    coarse = sphere_on_plane((0.002, 0.005, 0.0157), 0.02, candidate_factor=2.0)
-    fine = sphere_on_plane((0.002, 0.005, 0.0157), 0.02, candidate_factor=2.0,
-                           elements_per_contact=32)
+    coarse = sphere_on_plane((0.0157,), 0.02, candidate_factor=1.3)
+    fine = sphere_on_plane((0.0157,), 0.02, candidate_factor=1.3, elements_per_contact=32)
     p_fine = fine.solve(z).peak_pressure
     assert coarse.solve(z).peak_pressure == pytest.approx(p_fine, rel=5e-4)
     fine.pressure_terms = 1

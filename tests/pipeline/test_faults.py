@@ -181,9 +181,12 @@ def test_a_cache_that_cannot_be_written_costs_time_not_results(fault, tmp_path, 
 
 
 @pytest.mark.slow
-def test_warm_and_cold_runs_give_the_same_summary_in_one_process_and_in_two(tmp_path):
+def test_warm_and_cold_runs_give_the_same_summary_in_one_process_and_in_two(
+        tmp_path, default_correction_table, _session_cache):
     """Every input of a stage is in its key: the finite-element correction table reaches
-    fracture_rate as a declared input, so a warm run (from the cache) equals a cold one."""
+    fracture_rate as a declared input, so a warm run (from the cache) equals a cold one. Every
+    stage runs cold; the table itself (a separate cache entry, keyed by its inputs and the
+    code) is copied from the session's, so it is read, not rebuilt."""
     text = LINE.replace('"faults"', '"warm_cold"')
     text = text.replace('[fracture_rate]\nbreakage_model = "vogel_peukert"\n',
                         '[fracture_rate]\nbreakage_model = "vogel_peukert"\n'
@@ -193,6 +196,10 @@ def test_warm_and_cold_runs_give_the_same_summary_in_one_process_and_in_two(tmp_
     from powderbreak.scenes import load_scene
     scene = load_scene(path)
     cache = tmp_path / "cache"
+    cache.mkdir()
+    import shutil
+    for entry in _session_cache.glob("correction-table-*.pkl"):
+        shutil.copy(entry, cache / entry.name)
     cold = run_scene(scene, tmp_path / "cold", cache_dir=cache, progress=False)
     warm = run_scene(scene, tmp_path / "warm", cache_dir=cache, progress=False)
     assert all(warm.cached.values()) and not any(cold.cached.values())

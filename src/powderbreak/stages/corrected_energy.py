@@ -190,16 +190,18 @@ def figures(result, ctx):
     for t, st in result.extras["profiles"]:
         ach = float(hz.contact_radius(st.force, 1.0, e_prime))
         p0h = float(hz.peak_pressure(st.force, ach))
-        ax2.plot(st.radii / ach, st.pressure / p0h, "o-", ms=3,
+        ax2.plot(st.radii / ach, st.pressure / p0h, "-", lw=1.6,
                  label="solid" if t is None else f"t/a = {t:g}")
     x = np.linspace(0, 1, 200)
     ax2.plot(x, np.sqrt(1 - x**2), "k--", label="Hertz (5.1)")
-    ax2.set_xlim(0, 1.5)
+    ax2.set_xlim(0, 1.2)
     ax2.set_xlabel("r / a_c(Hertz, same force)")
     ax2.set_ylabel("p / p0(Hertz)")
     ax2.legend(fontsize=8)
-    specs.append(FigureSpec("contact_pressure", "Contact pressure recovered from the contact "
-                            "forces, against Hertz's profile at the same force.", fig2))
+    specs.append(FigureSpec("contact_pressure", "Contact pressure of the edge-resolved "
+                            "contact solution (the contact radius found between the mesh nodes), "
+                            "against Hertz's profile at the same force: the thin wall's pressure "
+                            "is flatter and reaches a little farther.", fig2))
     import matplotlib
     fig3, axes = new_figure(ncols=2, width=5.0)
     for ax3, crit in zip(axes, ("pressure", "von_mises")):
