@@ -12,7 +12,7 @@ one sample, the terminal drift |ξ̇_i − ξ̇_j| of (4.14) for the whole T
 (:func:`terminal_drift_relative_speeds`), its small-St limit. With impact parameter b and
 s = (b/(a_i + a_j))² uniform on [0, 1] the energy released is ½ m*_ij w² (1 − s); particle i
 receives the share f_ij (the report's mass-proportional split (6.1)–(6.2) or another rule).
-The fractures of size i per m³ and second (the report's (6.3), corrected in MODEL.md §6) are
+The fractures of size i per m³ and second (the report's (6.3), corrected in docs/model.md §6) are
 
     F_i = N_i Σ_j K_ij I_ij N_j,   I_ij = Σ_s w τ ∫0^1 P_b(f E_ijs (1 − s'); E_c,ij) ds' / Σ_s w τ
 
@@ -22,7 +22,7 @@ Breakage models take their energy scale from the critical energy E_c of the cont
 pair (i, j), or of the particle and the wall — computed by the scene's method, Hertz (5.8) or
 its finite-element correction; their other parameters set the spread above that scale:
 threshold P = H(E − E_c); Weibull with median k_E E_c; Vogel–Peukert with
-W_m,min = E_c/m (MODEL.md §9). A wall impact at normal speed v_n delivers ½ m v_n² (the wall
+W_m,min = E_c/m (docs/model.md §9). A wall impact at normal speed v_n delivers ½ m v_n² (the wall
 does not move); a particle's impacts in one pass of a bend break it with probability
 1 − Π_k (1 − P_b(E_k)) (:func:`wall_breakage`).
 """

@@ -1,4 +1,4 @@
-r"""The solids speed along the line, and the bends' impacts in order (MODEL.md §9).
+r"""The solids speed along the line, and the bends' impacts in order (docs/model.md §9).
 
 In a straight run a particle of radius a obeys the one-dimensional momentum equation
 

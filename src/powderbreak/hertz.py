@@ -29,12 +29,25 @@ from .parameters import Material
 
 # --- effective quantities --------------------------------------------------------------------
 
+def plane_strain_modulus(young_modulus, poisson_ratio):
+    """E' = E/(1 − ν²) (Pa): one body's share of the contact modulus, 1/E* = 1/E'_1 + 1/E'_2
+    (5.3).
+
+    Parameters
+    ----------
+    young_modulus : Young's modulus E (Pa).
+    poisson_ratio : Poisson's ratio ν (–).
+    """
+    return np.asarray(young_modulus, float) / (1.0 - np.asarray(poisson_ratio, float) ** 2)
+
+
 def effective_modulus(young_1, poisson_1, young_2=None, poisson_2=None):
-    """E* (Pa) from 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2; the second body defaults to the first."""
+    """E* (Pa) from 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2 (5.3); the second body defaults to the
+    first. Moduli in Pa, Poisson's ratios dimensionless."""
     young_2 = young_1 if young_2 is None else young_2
     poisson_2 = poisson_1 if poisson_2 is None else poisson_2
-    return 1.0 / ((1 - np.asarray(poisson_1) ** 2) / np.asarray(young_1, float)
-                  + (1 - np.asarray(poisson_2) ** 2) / np.asarray(young_2, float))
+    return 1.0 / (1.0 / plane_strain_modulus(young_1, poisson_1)
+                  + 1.0 / plane_strain_modulus(young_2, poisson_2))
 
 
 def effective_modulus_from_pair(body_1, body_2=None):
@@ -146,13 +159,13 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
     material_1 : material of particle 1; its failure stress σ_f
         (:attr:`~powderbreak.parameters.Material.failure_stress`) breaks it.
     material_2 : the second body, a Material or a :class:`~powderbreak.parameters.Wall`
-        (the pipe wall: its own modulus, MODEL.md §9); defaults to ``material_1``.
+        (the pipe wall: its own modulus, docs/model.md §9); defaults to ``material_1``.
     structure : :class:`~powderbreak.parameters.ParticleStructure` of particle 1 (solid when
         ``None``); used by ``method="fem"``.
     method : "hertz" — E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴ (5.8), vectorised and symmetric in the
         radii; "fem" — E_r times the finite-element correction C(t/a, σ_f/E*, criterion, a/α).
         A wall is a rigid plane to the correction, read at the equal pair with the same contact
-        radius at failure, s = 2σ_f/E*: exact for a rigid wall (MODEL.md §7, the plane of
+        radius at failure, s = 2σ_f/E*: exact for a rigid wall (docs/model.md §7, the plane of
         symmetry of two equal spheres), and first order in E'_particle/E'_wall otherwise.
     criterion : "pressure" (p0 = σ_f, the report's), "von_mises" or "tension"; "fem" only.
     correction : the correction C(t/a, s, criterion, ν, a/α) to use with ``method="fem"``,
@@ -260,7 +273,7 @@ def huber_stress(r, z, contact_radius, peak_pressure, poisson_ratio) -> Axisymme
     """Stress field in an elastic half-space under the Hertz pressure (Huber 1904).
 
     Johnson, *Contact Mechanics* (1985), eqs 3.44–3.45, written here in a form free of
-    cancellation and of 0/0 on the axis and on the surface (MODEL.md §5):
+    cancellation and of 0/0 on the axis and on the surface (docs/model.md §5):
     with A = r² + z² − a², S = (A² + 4a²z²)^{1/2}, u = (A + S)/2 and w = z/√u,
     w = ((S − A)/2)^{1/2}/a, u = 2a²z²/(S − A) for A < 0, and
     (a²/r²)(1 − w³) = 2a²(1 + w + w²)/((r² + z² + a² + S)(1 + w)).
@@ -313,7 +326,7 @@ def huber_axis_stress(z, contact_radius, peak_pressure, poisson_ratio):
 
 
 def huber_surface_stress(r, contact_radius, peak_pressure, poisson_ratio):
-    """(σ_r, σ_θ, σ_z) (Pa) on the surface z = 0, Johnson eq. 3.44 (MODEL.md §5)."""
+    """(σ_r, σ_θ, σ_z) (Pa) on the surface z = 0, Johnson eq. 3.44 (docs/model.md §5)."""
     x = np.asarray(r, float) / contact_radius
     k = (1 - 2 * poisson_ratio) / 3.0
     inside = x < 1.0

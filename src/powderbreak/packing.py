@@ -1,4 +1,4 @@
-r"""Packing fraction of a size distribution and the bulk density (MODEL.md §8, §9).
+r"""Packing fraction of a size distribution and the bulk density (docs/model.md §8, §9).
 
 ρ_b = φ ρ_p, with φ from a packing model and ρ_p the particle (envelope) density. Spray-dried
 particles hold occluded air, ρ_p = 1/(1/ρ_s + v_oa); a broken hollow particle releases it, so
@@ -85,7 +85,7 @@ def linear_packing(diameters, volume_fractions, monosized=0.6):
 def furnas_bounds(model, diameters, volume_fractions, **options):
     """The tightest of the bounds any packing of the mixture must respect, for every cut of
     the sizes into coarse and fine: min over cuts of φ(coarse)/y_c and 1/(y_c + y_f/φ(fine)),
-    the subsets packed by the same ``model`` (Furnas 1931; MODEL.md §9). Volume fractions in."""
+    the subsets packed by the same ``model`` (Furnas 1931; docs/model.md §9). Volume fractions in."""
     d, x = _fractions(diameters, volume_fractions)
     order = np.argsort(-d, kind="stable")
     d, x = d[order], x[order]

@@ -12,7 +12,7 @@ PARAMETER_SETS: Registry[ParameterSet] = Registry("parameter set")
 
 _REPORT = "report Table 3"
 _STEEL = ("AISI 304 stainless steel, E = 193 GPa, ν = 0.29 (producer data sheets, e.g. ASM "
-          "Handbook vol. 1; MODEL.md §9: 193–200 GPa, ν ≈ 0.3)")
+          "Handbook vol. 1; docs/model.md §9: 193–200 GPa, ν ≈ 0.3)")
 _FRICTION = ("assumption: μ_w = 0.3, a typical particle–steel Coulomb coefficient; no published "
              "value for infant formula on steel was found")
 CITATION = ("Richardson, Cooker, Delaney, Hanley, Hjorth, Mackey, Mason, Mitchell & "
@@ -54,7 +54,7 @@ PARAMETER_SETS.register("report_table3", ParameterSet(
     },
 ))
 
-_AGG = "assumption (no published single-agglomerate value found; see MODEL.md §9)"
+_AGG = "assumption (no published single-agglomerate value found; see docs/model.md §9)"
 
 PARAMETER_SETS.register("infant_formula_agglomerates", ParameterSet(
     name="infant_formula_agglomerates",
@@ -79,7 +79,7 @@ PARAMETER_SETS.register("infant_formula_agglomerates", ParameterSet(
         "material.poisson_ratio": _REPORT,
         "material.contact_yield_stress": _REPORT + " (yield of the contact: restitution)",
         "material.density": "1/(1/ρ_s + v_oa) with ρ_s = 1450 kg/m³ and 20 mL/100 g occluded "
-                            "air (MODEL.md §8), the particle density the bulk density uses",
+                            "air (docs/model.md §8), the particle density the bulk density uses",
         "material.restitution": _REPORT,
         "material.fracture_strength": _AGG + ": 2 MPa, a peak contact pressure at failure of "
                                       "0.2 E* (strain at failure ≈ 8 %), beyond Hertz's small "

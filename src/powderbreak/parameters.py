@@ -99,7 +99,8 @@ class Material:
     @property
     def plane_strain_modulus(self) -> float:
         """E/(1 − ν²) (Pa) of the contact modulus, one body's share of E* (5.3)."""
-        return self.contact_modulus / (1.0 - self.poisson_ratio**2)
+        from .hertz import plane_strain_modulus
+        return float(plane_strain_modulus(self.contact_modulus, self.poisson_ratio))
 
 
 @dataclass(frozen=True)
@@ -123,8 +124,9 @@ class Wall:
 
     @property
     def plane_strain_modulus(self) -> float:
-        """E/(1 − ν²) (Pa), the wall's share of the particle–wall E*."""
-        return self.young_modulus / (1.0 - self.poisson_ratio**2)
+        """E/(1 − ν²) (Pa), the wall's share of the particle–wall E* (5.3)."""
+        from .hertz import plane_strain_modulus
+        return float(plane_strain_modulus(self.young_modulus, self.poisson_ratio))
 
 
 STRUCTURE_KINDS = ("solid", "hollow")

@@ -1,4 +1,4 @@
-r"""The breakage population balance along the conveying line (MODEL.md §8).
+r"""The breakage population balance along the conveying line (docs/model.md §8).
 
 In particle volume x: ∂n/∂t = −S(x) n + ∫_x^∞ b(x|y) S(y) n(y) dy, ∫0^y x b(x|y) dx = y.
 

@@ -1,4 +1,4 @@
-r"""Particles followed through a bend at any Stokes number: wall impacts and rebounds (MODEL.md §9).
+r"""Particles followed through a bend at any Stokes number: wall impacts and rebounds (docs/model.md §9).
 
 The leading-order drift (4.14) and the boundary layer of §3 hold for St = τ_p v_p/R_b ≪ 1.
 Here every particle is followed through the bend instead, with finite-Re drag in the gas:

@@ -134,7 +134,7 @@ def drift_velocity(radius, density, gas_viscosity, curvature, particle_speed,
 def bounded_drift(drift, particle_speed, curvature_radius, pipe_radius):
     """The drift (m/s, negative outward) capped at the speed a particle moving straight at v0
     from the centreline can have towards the outer wall, v0 (1 − (L/(L + σ))²)^{1/2}
-    (MODEL.md §9). (4.14) grows as τ_p without bound; it holds for St ≪ 1, where the cap is
+    (docs/model.md §9). (4.14) grows as τ_p without bound; it holds for St ≪ 1, where the cap is
     never reached."""
     cap = particle_speed * ballistic_normal_speed(curvature_radius, pipe_radius)
     return np.maximum(np.asarray(drift, float), -cap)
@@ -385,7 +385,7 @@ def impact_speed_estimate(upsilon_, epsilon, contact_depth=0.0, profile="tanh",
 
     Every branch is capped at ``ballistic_bound`` (in units of V0): no impact is faster than
     the particle, and a particle moving straight at V0 from the centreline of a bend of radius
-    R0 and pipe radius σ hits at most at V0 (1 − (R0/(R0 + σ))²)^{1/2} (MODEL.md §9); the drift
+    R0 and pipe radius σ hits at most at V0 (1 − (R0/(R0 + σ))²)^{1/2} (docs/model.md §9); the drift
     estimate grows without bound as τ_p grows (it is a small-Stokes result).
     """
     ups = np.asarray(upsilon_, float)
@@ -396,7 +396,7 @@ def impact_speed_estimate(upsilon_, epsilon, contact_depth=0.0, profile="tanh",
 
 def ballistic_normal_speed(curvature_radius, pipe_radius, start_offset=0.0):
     """Normal speed over the particle speed of a straight (drag-free) flight from radius
-    R_b + start_offset to the outer wall R_b + σ of a bend: (1 − (r0/R_o)²)^{1/2} (MODEL.md §9,
+    R_b + start_offset to the outer wall R_b + σ of a bend: (1 − (r0/R_o)²)^{1/2} (docs/model.md §9,
     exact in the symmetry plane)."""
     r0 = curvature_radius + np.asarray(start_offset, float)
     return np.sqrt(1.0 - (r0 / (curvature_radius + pipe_radius)) ** 2)

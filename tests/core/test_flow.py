@@ -10,7 +10,7 @@ RHO, MU, SIGMA, L = 1.2, 1.81e-5, 0.05, 1.0
 
 
 def test_reynolds_number_of_report():
-    # MODEL.md §1: Re ≈ 2e4 for a mean air speed of 3 m/s.
+    # docs/model.md §1: Re ≈ 2e4 for a mean air speed of 3 m/s.
     assert float(fl.reynolds_number(3.0, SIGMA, RHO, MU)) == pytest.approx(1.989e4, rel=1e-3)
 
 

@@ -14,7 +14,7 @@ TABLE3 = Material(young_modulus=3e9, poisson_ratio=0.3, contact_yield_stress=5e5
 
 
 def test_critical_energy_of_two_50um_particles():
-    # MODEL.md §5: ≈ 3.37e-22 J for a pair of 50 µm-radius particles with Table 3 values.
+    # docs/model.md §5: ≈ 3.37e-22 J for a pair of 50 µm-radius particles with Table 3 values.
     assert float(hz.critical_energy(5e-5, 5e-5, TABLE3)) == pytest.approx(3.373e-22, rel=1e-3)
 
 
@@ -45,7 +45,7 @@ def test_yield_velocity_round_trip():
     v = float(hz.yield_velocity(5e-5, 2e-5, TABLE3))
     e = float(hz.collision_energy(5e-5, 2e-5, v, TABLE3.density))
     assert e == pytest.approx(float(hz.critical_energy(5e-5, 2e-5, TABLE3)), rel=1e-12)
-    # Johnson's yield-onset speed for Table 3: MODEL.md quotes ≈ 1e-5 m/s.
+    # Johnson's yield-onset speed for Table 3: the specification quotes ≈ 1e-5 m/s (docs/model.md §5).
     vj = float(hz.johnson_yield_velocity(hz.effective_modulus_from_pair(TABLE3), 5e5, 300.0))
     assert 5e-6 < vj < 5e-5
 
@@ -152,7 +152,7 @@ def test_huber_reference_numbers_nu_03():
 def test_huber_max_shear_other_poisson_ratios(nu, value, depth):
     res = minimize_scalar(lambda z: -float(hz.huber_stress(0.0, z, 1, 1, nu).max_shear()),
                           bounds=(0.2, 1.0), method="bounded", options={"xatol": 1e-9})
-    # MODEL.md quotes 3 digits for the value and 2 for the depth.
+    # docs/model.md §5 quotes 3 digits for the value and 2 for the depth.
     assert -res.fun == pytest.approx(value, abs=1.5e-3)
     assert res.x == pytest.approx(depth, abs=6e-3)
 

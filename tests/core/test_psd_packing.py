@@ -97,7 +97,7 @@ def test_packing_rejects_bad_input():
         pk.packing_fraction("furnas", [1e-4], [1.0])
 
 
-# --- the default packing model keeps its bounds (MODEL.md §9) ----------------------------------
+# --- the default packing model keeps its bounds (docs/model.md §9) ----------------------------------
 
 from hypothesis import given, settings
 from hypothesis import strategies as st

@@ -1,4 +1,4 @@
-"""Particles followed through a bend (MODEL.md §9): the ballistic oracle, billiard spacing,
+"""Particles followed through a bend (docs/model.md §9): the ballistic oracle, billiard spacing,
 bounds, sliding friction, an independent solver, and the small-Stokes limits (4.14) and §3."""
 
 import numpy as np

@@ -14,7 +14,7 @@ NU_K = MU / RHO_G
 
 def test_relaxation_times_of_model_md():
     tau = tr.relaxation_time([5e-6, 5e-5], RHO_P, MU)
-    np.testing.assert_allclose(tau, [9.2081e-5, 9.2081e-3], rtol=1e-4)   # MODEL.md §1
+    np.testing.assert_allclose(tau, [9.2081e-5, 9.2081e-3], rtol=1e-4)   # docs/model.md §1
 
 
 def test_gamma_parameter_of_model_md():
@@ -30,7 +30,7 @@ def test_drift_velocity_is_4_14():
         g = {"laminar": 1 - r**2, "turbulent": (1 - r) ** (1 / 7)}[profile]
         v = tr.drift_velocity(a, RHO_P, MU, 1.0, 0.75, radial_position=r, profile=profile)
         np.testing.assert_allclose(v, -2 * a**2 * 1.0 * 0.75**2 * RHO_P / (9 * MU) * g**2, rtol=1e-14)
-    # MODEL.md: ≈ 9e-3 m/s at 50 µm (v0 = 1 m/s, centreline)
+    # docs/model.md §4: ≈ 9e-3 m/s at 50 µm (v0 = 1 m/s, centreline)
     assert float(tr.drift_velocity(5e-5, RHO_P, MU, 1.0, 1.0)) == pytest.approx(-9.208e-3, rel=1e-3)
 
 

@@ -1,4 +1,4 @@
-"""The plant line at the air speeds of the published trials (MODEL.md §9, issue: the line's
+"""The plant line at the air speeds of the published trials (docs/model.md §9, issue: the line's
 answer must be physics): with the particle speed computed, breakage rises with the air speed,
 D[4,3] falls, the bulk density rises, no impact exceeds its bound, volume is conserved and
 every fraction stays in [0, 1]."""

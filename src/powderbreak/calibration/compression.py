@@ -1,4 +1,4 @@
-r"""Agglomerate stiffness and strength from single-particle compression tests (MODEL.md §9).
+r"""Agglomerate stiffness and strength from single-particle compression tests (docs/model.md §9).
 
 Each particle of radius a is squeezed between rigid platens; the finite-element curve of a
 sphere between platens (:mod:`powderbreak.fem.compression`) gives F = E a² Φ(δ/a; t/a, ν).

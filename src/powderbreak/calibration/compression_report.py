@@ -43,7 +43,7 @@ def write_compression_report(fit, tests, source, target, energies=None, criterio
               *(Paragraph(n) for n in notes),
               Paragraph(f"{len(fit.particles)} particles from {source}; ν = {fit.poisson:g}; "
                         f"{fit.mode}. The finite-element model is a sphere between two rigid "
-                        "platens (the two-opposite-contacts support, MODEL.md §7); its solid "
+                        "platens (the two-opposite-contacts support, docs/model.md §7); its solid "
                         "limit is Hertz's F = (4/3)E*a^½(δ/2)^{3/2}."),
               Heading(2, "Parameters"),
               TableBlock(("parameter", "mean", "standard error", "spread over particles", "unit"),

@@ -1,5 +1,5 @@
 r"""Fit the breakage parameters of a campaign to its trials, with their uncertainty, and
-predict the trials held out (MODEL.md §9).
+predict the trials held out (docs/model.md §9).
 
 The model of a trial is the scene's chain for the trial's conditions and measured inlet
 distribution. Everything up to the breakage — the solids speed and the particles followed

@@ -1,4 +1,4 @@
-r"""Single-particle compression between two rigid platens (MODEL.md §7, §9).
+r"""Single-particle compression between two rigid platens (docs/model.md §7, §9).
 
 A (hollow or solid) sphere of radius a squeezed between two rigid frictionless platens is the
 two-opposite-contacts support of §7: the quarter section (u_z = 0 on the equator) against a
@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from .. import hertz as hz
 from .._validate import check_real
 from ..errors import ParameterError, ValidityWarning
 from .contact import sphere_on_plane
@@ -42,7 +43,8 @@ def hertz_compression_force(displacement, radius, young_modulus, poisson_ratio):
     """F (N) of a solid sphere of radius a (m) between rigid platens at total displacement δ
     (m): (4/3) E/(1 − ν²) a^{1/2} (δ/2)^{3/2} (5.3)."""
     d = np.asarray(displacement, float)
-    return 4.0 / 3.0 * young_modulus / (1 - poisson_ratio**2) * np.sqrt(radius) * (d / 2) ** 1.5
+    return (4.0 / 3.0 * hz.plane_strain_modulus(young_modulus, poisson_ratio) * np.sqrt(radius)
+            * (d / 2) ** 1.5)
 
 
 @dataclass(frozen=True)

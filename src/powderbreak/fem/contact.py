@@ -1,4 +1,4 @@
-r"""Frictionless unilateral contact of spheres under a prescribed approach (MODEL.md §7).
+r"""Frictionless unilateral contact of spheres under a prescribed approach (docs/model.md §7).
 
 Bodies are quarter sections (symmetric about their equator, u_z = 0 there), so the approach z
 is the relative motion of the sphere centres; each body is seen in its own frame with its
@@ -161,14 +161,12 @@ class ContactBody:
         """X = K⁻¹ Eᵀ / (E R) on the free dofs for the surface dofs (one block solve) and the
         surface compliance S = E X; ``scale`` converts to body 1's units (1/R)."""
         p = self.problem
-        if "K" not in p._cache:
-            p._solve_free(np.zeros(p.basis.N))           # factor once
         n = len(surface.dofs)
         free_rows = np.searchsorted(p.free, surface.dofs)
         rhs = np.zeros((len(p.free), n), order="F")    # SuperLU solves columns in place
         rhs[free_rows, np.arange(n)] = 1.0
         x = np.zeros((p.basis.N, n))
-        x[p.free] = p._cache["K"](rhs)
+        x[p.free] = p.free_solver()(rhs)
         x *= scale / self.modulus
         return x, x[surface.dofs]
 
@@ -378,7 +376,7 @@ class ContactProblem:
         b = self.body1 if body == 1 else self.body2
         u = self.displacement(state, body)
         return ElasticSolution(b.problem, state.contact_radius, u,
-                               b.modulus * b.problem._recover(u), state.force)
+                               b.modulus * b.problem.recover_stress(u), state.force)
 
 
 def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,

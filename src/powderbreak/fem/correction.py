@@ -112,7 +112,7 @@ def _interpolate_last(data, axis, x):
 def _ladder(strengths, poisson, a_star):
     """Hertz contact radii at failure and approaches z/a covering them (mutual approach of the
     pair; for a/α = 1 the plane problem's, half of it)."""
-    e_prime = 1.0 / (1 - poisson**2)
+    e_prime = float(hz.plane_strain_modulus(1.0, poisson))
     ac = np.pi * np.asarray(strengths) * a_star / 2      # a_c = π σ_f a*/(2E*), σ_f = s E*
     return ac, np.geomspace((0.6 * ac.min()) ** 2 / a_star, (2.0 * ac.max()) ** 2 / a_star, 40), e_prime
 
@@ -175,7 +175,7 @@ def correction_from_curve(curve, criterion, strength, radius_ratio, poisson) -> 
     the table) of particle 1 against a particle of radius ratio a/α; nan where the criterion
     is not reached on the curve or is exceeded at its first step (below the resolved range)."""
     a_star = 1.0 / (1.0 + radius_ratio)
-    e_star = 0.5 / (1 - poisson**2)                 # the pair's E* over E (one material)
+    e_star = float(hz.effective_modulus(1.0, poisson))   # the pair's E* over E (one material)
     sigma = strength * e_star
     m = np.asarray(curve[criterion if criterion != "pressure" else "peak_pressure"])
     try:

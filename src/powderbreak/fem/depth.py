@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import ValidityWarning
 from .hertz_loading import SUPPORTS, HertzProblem
 from .meshes import sphere_section
-from .stress import MEASURES, Tension, fall_depth, largest_tension, measure
+from .stress import MEASURES, Tension, fall_depth, first_crossing, largest_tension, measure
 
 THRESHOLDS = (0.1, 0.01)
 
@@ -96,16 +96,8 @@ def _components(stress):
 def limit_from_differences(ratios, differences, tolerance) -> float:
     """First a_c/t where the difference reaches ``tolerance`` (log-linear interpolation);
     nan when it stays below within the range, 0 when it is already above at the smallest."""
-    ratios, differences = np.asarray(ratios), np.asarray(differences)
-    above = np.nonzero(differences >= tolerance)[0]
-    if above.size == 0:
-        return float("nan")
-    k = above[0]
-    if k == 0:
-        return 0.0
-    x0, x1 = np.log(ratios[k - 1]), np.log(ratios[k])
-    y0, y1 = differences[k - 1], differences[k]
-    return float(np.exp(x0 + (tolerance - y0) / (y1 - y0) * (x1 - x0)))
+    limit, k = first_crossing(ratios, differences, tolerance, log_y=False)
+    return 0.0 if k == 0 else limit
 
 
 def run_depth_study(walls=(0.4, 0.2, 0.1, 0.05, 0.02), contact_over_thickness=(0.02, 0.05, 0.1, 0.2),

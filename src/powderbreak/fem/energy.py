@@ -1,4 +1,4 @@
-r"""Failure along a computed load curve and the energy it takes (MODEL.md §7).
+r"""Failure along a computed load curve and the energy it takes (docs/model.md §7).
 
 A contact problem is solved at a ladder of approaches z; along the curve three failure
 measures m(z) are recorded: (i) ``pressure`` — the peak contact pressure (the report's σ_f);
@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from .stress import first_crossing
 
 CRITERIA = ("pressure", "von_mises", "tension")
 
@@ -122,17 +123,11 @@ def _merge(a: LoadCurve, b: LoadCurve) -> LoadCurve:
 def crossing(z, m, threshold) -> float:
     """First z where m(z) reaches ``threshold``, by log–log interpolation; nan if never.
     Steps where m was not computed (nan) are skipped."""
-    ok = np.isfinite(m)
-    z, m = np.asarray(z)[ok], np.asarray(m)[ok]
-    above = np.nonzero(m >= threshold)[0]
-    if above.size == 0:
-        return float("nan")
-    k = above[0]
+    z_f, k = first_crossing(z, m, threshold)
     if k == 0:
         raise ParameterError(f"threshold {threshold:g} is already exceeded at the smallest "
-                             f"approach z/a = {z[0]:g}; start the load ladder lower")
-    x0, x1, y0, y1 = np.log(z[k - 1]), np.log(z[k]), np.log(m[k - 1]), np.log(m[k])
-    return float(np.exp(x0 + (np.log(threshold) - y0) / (y1 - y0) * (x1 - x0)))
+                             f"approach z/a = {z_f:g}; start the load ladder lower")
+    return z_f
 
 
 def energy_to(z, force, z_f) -> float:

@@ -1,4 +1,4 @@
-r"""A sphere (solid or hollow) loaded by the Hertz pressure at its pole (MODEL.md §7).
+r"""A sphere (solid or hollow) loaded by the Hertz pressure at its pole (docs/model.md §7).
 
 The pressure p(r) = p0 (1 − (r/a_c)²)^{1/2} acts on the outer surface around the pole. Two
 supports: ``compression`` — two opposite contacts, a quarter section with u_z = 0 on the
@@ -114,12 +114,17 @@ class HertzProblem:
     def n_dofs(self) -> int:
         return int(self.basis.N)
 
-    def _solve_free(self, rhs):
+    def free_solver(self):
+        """b ↦ K_ff⁻¹ b on the free dofs (b of length len(free), or a block of columns),
+        factored on first use and reused by every later load case."""
         if "K" not in self._cache:
             kff = self.K[self.free][:, self.free]
             self._cache["K"], self._cache["solver"] = factorize(kff, self.solver)
+        return self._cache["K"]
+
+    def _solve_free(self, rhs):
         x = np.zeros(self.basis.N)
-        x[self.free] = self._cache["K"](rhs[self.free])
+        x[self.free] = self.free_solver()(rhs[self.free])
         return x
 
     def load_vector(self, pressure, boundary="contact"):
@@ -142,7 +147,7 @@ class HertzProblem:
         """Solve for a general pressure on ``boundary`` (for exactness tests)."""
         f, load = self.load_vector(pressure, boundary)
         u = self._solve_free(f)
-        return ElasticSolution(self, float("nan"), u, self._recover(u), load)
+        return ElasticSolution(self, float("nan"), u, self.recover_stress(u), load)
 
     def solve(self, contact_radius) -> "ElasticSolution":
         """Solve the Hertz load case a_c/a = ``contact_radius`` (nondimensional, p0 = 1)."""
@@ -164,9 +169,9 @@ class HertzProblem:
                           stacklevel=2)
         f, load = self.load_vector(forms.hertz_pressure(ac), "contact")
         u = self._solve_free(f)
-        return ElasticSolution(self, ac, u, self._recover(u), load)
+        return ElasticSolution(self, ac, u, self.recover_stress(u), load)
 
-    def _recover(self, u):
+    def recover_stress(self, u):
         """L² projection (plane measure) of σ_r, σ_z, σ_θ, τ_rz onto the scalar basis.
 
         A first load case projects the stress evaluated at the quadrature points; from the

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import hertz as hz
 from ..hertz import AxisymmetricStress
 
 
@@ -116,6 +117,6 @@ def hertz_scales(particle_radius: float, contact_radius: float, young_modulus: f
     """SI scales of a prescribed-Hertz solution for a sphere of ``particle_radius`` (m) on a
     rigid plane with contact radius ``contact_radius`` (over a): p0 = 2E*·(a_c/a)/π with
     E* = E/(1 − ν²) (5.1)–(5.3); displacement unit p0·a/E."""
-    p0 = 2 * young_modulus / (1 - poisson_ratio**2) * contact_radius / np.pi
+    p0 = 2 * hz.plane_strain_modulus(young_modulus, poisson_ratio) * contact_radius / np.pi
     return {"length": particle_radius, "stress": p0,
             "displacement": p0 * particle_radius / young_modulus}

@@ -38,6 +38,25 @@ def smooth_peak(x, y, half_width, degree=4):
     return float(poly(fine[j])), float(fine[j])
 
 
+def first_crossing(x, y, threshold, *, log_y=True):
+    """(x where y first reaches ``threshold``, its step index k): interpolated linearly in
+    (log x, log y), or in (log x, y) with ``log_y=False``, between steps k − 1 and k; steps
+    where y is nan are skipped. (nan, None) when y stays below; (x[0], 0) when the first step
+    is already at or above the threshold (the caller decides what that means)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(y)
+    x, y = x[ok], y[ok]
+    above = np.nonzero(y >= threshold)[0]
+    if above.size == 0:
+        return float("nan"), None
+    k = int(above[0])
+    if k == 0:
+        return float(x[0]), 0
+    f = np.log if log_y else (lambda v: v)
+    x0, x1, y0, y1 = np.log(x[k - 1]), np.log(x[k]), f(y[k - 1]), f(y[k])
+    return float(np.exp(x0 + (f(threshold) - y0) / (y1 - y0) * (x1 - x0))), k
+
+
 def fall_depth(depth, values, threshold):
     """The depth beyond which ``values`` stay below ``threshold`` (linear interpolation at the
     last crossing); ``inf`` when they do not fall below it within the sampled range."""

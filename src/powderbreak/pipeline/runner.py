@@ -88,17 +88,17 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
     cache = ResultCache(cache_dir, enabled=use_cache)
     bar = _progress_factory(progress)
     run = RunResult(scene=scene, plan=plan)
-    available, keys, contexts = {}, {}, {}
+    available, contexts = {}, {}
+    keys = stage_keys(scene)
     radii = scene.sizes.radii()
     for name in bar(plan.order, desc=f"{scene.name}", unit="stage", leave=True):
         stage = STAGES[name]
         needs = plan.requires[name]
-        upstream = sorted({keys[p] for p in _providers(needs, STAGES)})
         ctx = StageContext(params=parameters_for(stage, scene.parameters),
                            options=scene.options[name], radii=radii,
                            inputs={r: available[r] for r in needs}, progress=bar,
                            use_cache=use_cache, cache_dir=cache_dir)
-        key = cache_key(stage, scene.parameters, ctx.options, radii, upstream)
+        key = keys[name]
         t0 = time.perf_counter()
         result = cache.load(name, key, expect=StageResult)
         run.cached[name] = result is not None
@@ -106,7 +106,7 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
             result = _run_stage(stage, ctx)
             cache.store(name, key, result)
         run.seconds[name] = time.perf_counter() - t0
-        run.results[name], keys[name], contexts[name] = result, key, ctx
+        run.results[name], contexts[name] = result, ctx
         available.update(result.outputs)
     if write and scene.raw.get("sweep", {}).get("vary"):
         _run_scene_sweep(run, cache_dir, use_cache, bar)

@@ -1,5 +1,5 @@
 """Stage ``bulk_density``: packing of the size distribution and the bulk density along the
-line, with the occluded air released by broken particles (MODEL.md §8)."""
+line, with the occluded air released by broken particles (docs/model.md §8)."""
 
 from __future__ import annotations
 
@@ -73,7 +73,7 @@ def run(ctx) -> StageResult:
                                         "particle_density": rho_p, "bulk_density": rho_b},
                                        {"particle_density": "kg/m³", "bulk_density": "kg/m³"},
                                        "packing fraction, particle density and bulk density")
-    # Oracle: with nothing broken the particle density is 1/(1/ρ_s + v_oa) (MODEL.md §8).
+    # Oracle: with nothing broken the particle density is 1/(1/ρ_s + v_oa) (docs/model.md §8).
     res.checks.append(Check("ρ_p,0 = 1/(1/ρ_s + v_oa)", abs(rho_p[0] * (1 / o.solid_density + o.occluded_air) - 1)
                             if state.broken_fraction()[0] == 0 else 0.0, 1e-12))
     from ..psd import mean_diameters

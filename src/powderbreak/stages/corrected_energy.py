@@ -1,5 +1,5 @@
 """Stage ``corrected_energy``: the finite-element corrected critical energy of hollow
-particles against Hertz's (5.8), from frictionless contact solves (MODEL.md §7)."""
+particles against Hertz's (5.8), from frictionless contact solves (docs/model.md §7)."""
 
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def run(ctx) -> StageResult:
                              cache_dir=ctx.cache_dir, use_cache=ctx.use_cache,
                              radius_ratios=ratios)
     e_star = float(hz.effective_modulus_from_pair(mat))
-    s = mat.contact_yield_stress / e_star
+    s = mat.failure_stress / e_star          # σ_f of (5.8), as fracture_rate reads it
     wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
     res = StageResult(outputs={"corrected_energy": table})
     q = res.quantities
@@ -122,7 +122,7 @@ def run(ctx) -> StageResult:
         np.abs(solid[np.asarray(table.strengths) <= 1e-3] - 1))), 0.02))
     curve = table.curves[(1.0, 1.0)]
     zf = curve["approach"]
-    ph = hz.contact_force(zf, 1.0, 1 / (1 - mat.poisson_ratio**2))
+    ph = hz.contact_force(zf, 1.0, hz.plane_strain_modulus(1.0, mat.poisson_ratio))
     small = curve["contact_radius"] < 0.02
     res.checks.append(Check("solid sphere on a plane: P(z) = Hertz (5.3), a_c/a < 0.02",
                             float(np.max(np.abs(curve["force"][small] / ph[small] - 1))), 0.01))
@@ -174,7 +174,7 @@ def figures(result, ctx):
     from ..report.figures import new_figure
     table = result.outputs["corrected_energy"]
     nu = ctx.params.material.poisson_ratio
-    e_prime = 1 / (1 - nu**2)
+    e_prime = float(hz.plane_strain_modulus(1.0, nu))
     fig, ax = new_figure()
     for (t, q), c in table.curves.items():
         if q == 1.0:

@@ -4,7 +4,7 @@ For every size pair (a, α) the head-on relative kinetic energy ½ m* w² (§6, 
 mass of the corrected (5.5)) of particles meeting in the first bend, w the rms relative speed
 across the pipe of the particles followed through it (at small St, the drift difference
 ξ̇(a) − ξ̇(α) of (4.14)), is set against the critical energy (5.8): the ratio says which regime
-a scene is in (MODEL.md §5).
+a scene is in (docs/model.md §5).
 """
 
 from __future__ import annotations

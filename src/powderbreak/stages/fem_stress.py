@@ -1,5 +1,5 @@
 """Stage ``fem_stress``: one Hertz load case on a solid sphere and hollow spheres — fields,
-axis profiles against Huber, von Mises maps, VTU files for ParaView (MODEL.md §7)."""
+axis profiles against Huber, von Mises maps, VTU files for ParaView (docs/model.md §7)."""
 
 from __future__ import annotations
 

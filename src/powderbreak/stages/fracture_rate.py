@@ -1,6 +1,6 @@
 """Stage ``fracture_rate``: per bend, the collisions between sizes and the wall impacts, the
 breakage each causes on the critical energy, and the rates the population balance uses
-(report §6, MODEL.md §9)."""
+(report §6, docs/model.md §9)."""
 
 from __future__ import annotations
 

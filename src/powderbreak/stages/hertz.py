@@ -23,7 +23,7 @@ class HertzOptions:
 @dataclass(frozen=True)
 class CriticalEnergyField:
     """E_c (J) of (5.8) on radii × radii (m) for the scene's material (symmetric), and of
-    each radius against the pipe wall (its own modulus, MODEL.md §9)."""
+    each radius against the pipe wall (its own modulus, docs/model.md §9)."""
 
     radii: np.ndarray
     energy: np.ndarray
@@ -52,7 +52,7 @@ def _oracle_checks(mat) -> list[Check]:
     if abs(nu - 0.3) < 1e-12:
         shear = minimize_scalar(lambda z: -float(hz.huber_stress(0.0, z, 1.0, 1.0, nu).max_shear()),
                                 bounds=(0.2, 1.0), method="bounded", options={"xatol": 1e-8})
-        # Johnson (1985) quotes 0.31 p0 at 0.48a; MODEL.md's three-digit values are the oracle.
+        # Johnson (1985) quotes 0.31 p0 at 0.48a; docs/model.md §5 quotes the three-digit values (the oracle).
         checks.append(Check("max shear 0.310 p0 (Johnson §3.4)", abs(-shear.fun - 0.310), 5e-4))
         checks.append(Check("depth of max shear 0.481a", abs(shear.x - 0.481), 5e-4))
     return checks

@@ -1,5 +1,5 @@
 """Stage ``line_transport``: the solids speed along the line and every particle followed
-through every bend, at any Stokes number (MODEL.md §9): wall impacts, rebounds, sliding."""
+through every bend, at any Stokes number (docs/model.md §9): wall impacts, rebounds, sliding."""
 
 from __future__ import annotations
 

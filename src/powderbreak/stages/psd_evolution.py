@@ -1,6 +1,6 @@
 """Stage ``psd_evolution``: the size distribution along the conveying line, from the
 breakage population balance with the selection rates of collisions and wall impacts
-(MODEL.md §8). The state is the number flux per pipe area of each size, the distribution a
+(docs/model.md §8). The state is the number flux per pipe area of each size, the distribution a
 sample at the outlet measures; the collisions see it as a concentration J/v."""
 
 from __future__ import annotations

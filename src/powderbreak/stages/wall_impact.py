@@ -183,7 +183,7 @@ def figures(result, ctx):
 
 
 STAGES.register("wall_impact", Stage(
-    name="wall_impact", description="particle–wall impacts in the bends (report §3, MODEL.md §9)",
+    name="wall_impact", description="particle–wall impacts in the bends (report §3, docs/model.md §9)",
     reads=('material', 'gas', 'line'),
     quantities=('dean_number', 'epsilon', 'speed_scale', 'upsilon_one_radius',
                 'max_impact_speed', 'max_energy_ratio'),

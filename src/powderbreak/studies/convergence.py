@@ -80,7 +80,7 @@ def _contact_curve(quantity, repeats):
     from .. import hertz as hz
     from ..fem.contact import sphere_on_plane
     ac, rows = 0.01, []
-    e_star = 1 / (1 - 0.3**2)
+    e_star = float(hz.plane_strain_modulus(1.0, 0.3))   # a sphere on a rigid plane
     targets = np.linspace(0.6, 1.0, 9) * ac
     for n in (2.0, 4.0, 8.0, 16.0):
         def solve():
