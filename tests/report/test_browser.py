@@ -79,3 +79,24 @@ def test_every_committed_report_renders_with_all_figures(name, tmp_path):
     loaded = int(re.search(r'data-images-loaded="(\d+)"', dom).group(1))
     assert total == (folder / "report.html").read_text().count("<img ") >= 1
     assert loaded == total and set(summary["figures"]) <= {p.name for p in folder.iterdir()}
+
+
+def test_a_fresh_report_renders_with_all_figures(tmp_path):
+    """A report written now by this code (a light line scene), not only the committed ones:
+    every figure loads and the summary's numbers are on the page."""
+    from powderbreak.pipeline import run_scene
+    from powderbreak.scenes import parse_scene
+    scene = parse_scene('name = "fresh"\noutputs = ["bulk_density"]\nfigures = true\n'
+                        '[sizes]\ncount = 9\n[drift]\nfull_model_radii = [5e-6]\n'
+                        '[fracture_rate]\nbreakage_model = "vogel_peukert"\n')
+    out = tmp_path / "fresh"
+    run_scene(scene, out, progress=False)
+    summary = json.loads((out / "summary.json").read_text())
+    dom = rendered_dom(out / "report.html", tmp_path)
+    total = int(re.search(r'data-images-total="(\d+)"', dom).group(1))
+    loaded = int(re.search(r'data-images-loaded="(\d+)"', dom).group(1))
+    assert total == (out / "report.html").read_text().count("<img ")
+    assert total >= len(summary["figures"]) >= 5 and loaded == total
+    r = summary["results"]["bulk_density"]
+    for key in ("inlet_bulk_density", "outlet_bulk_density"):
+        assert fmt(r[key]["value"]) in dom, key
