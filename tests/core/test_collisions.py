@@ -73,6 +73,7 @@ def test_fracture_rate_against_monte_carlo_sampled_speeds(name, kw):
     assert stats.breakage.max() > 0.05 and stats.breakage.min() < 0.95   # neither 0 nor 1
 
 
+@pytest.mark.stability
 def test_limits():
     a, v, N, ec = problem(20)
     rel = co.terminal_drift_relative_speeds(v, 2.0)

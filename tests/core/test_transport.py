@@ -54,6 +54,7 @@ def test_schiller_naumann_drift():
     assert sn[2] < 0.5 * stokes[2]                            # Re_p ≈ 30: much slower
 
 
+@pytest.mark.stability
 def test_stokes_warning_only_above_re_1():
     with pytest.warns(StokesRangeWarning, match="Reynolds number .* > 1"):
         tr.drift_velocity(5e-4, RHO_P, MU, 1.0, 1.0, gas_density=RHO_G)
@@ -84,6 +85,7 @@ def test_full_model_relaxes_to_leading_order_as_predicted():
     assert 0.8 < slope < 1.2
 
 
+@pytest.mark.stability
 def test_small_particle_uses_implicit_solver_in_bounded_work():
     traj = tr.solve_bend_transport(5e-6, RHO_P, MU, 0.05, 1.0, np.pi / 2, 0.75)
     assert traj.method == "Radau"
@@ -92,6 +94,7 @@ def test_small_particle_uses_implicit_solver_in_bounded_work():
     assert not traj.hit_wall
 
 
+@pytest.mark.stability
 def test_large_particle_departs_from_leading_order():
     with pytest.warns(StokesRangeWarning):
         traj = tr.solve_bend_transport(5e-4, RHO_P, MU, 0.05, 1.0, np.pi / 2, 0.75)

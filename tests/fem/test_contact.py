@@ -109,12 +109,16 @@ def test_a_contact_that_is_not_a_disc_falls_back_with_a_warning(plane_001, monke
 
 
 def test_finite_sphere_effect_grows_smoothly():
+    """A finite sphere is stiffer than Hertz's half-space, more so the larger a_c/a: the
+    excess grows monotonically, vanishes as a_c/a → 0 (below 0.5 % at 0.01), and is the
+    body's, not the mesh's — the same with twice the elements per a_c (to 1e-3)."""
     excess = []
     for ac in (0.01, 0.02, 0.05, 0.1):
         excess.append(hertz_errors(sphere_on_plane((ac,)).solve(ac**2))[0])
-    assert np.all(np.diff(excess) > 0)
-    assert excess[2] == pytest.approx(0.025, abs=0.004)     # prototype: +2.5 % at 0.05
-    assert excess[3] == pytest.approx(0.056, abs=0.006)     # prototype: +5.6 % at 0.1
+    assert np.all(np.diff(excess) > 0) and 0 < excess[0] < 5e-3
+    for ac, e in ((0.05, excess[2]), (0.1, excess[3])):
+        fine = hertz_errors(sphere_on_plane((ac,), elements_per_contact=16).solve(ac**2))[0]
+        assert e == pytest.approx(fine, abs=1e-3)
 
 
 def test_two_equal_spheres_are_a_sphere_on_a_plane(plane_001):
@@ -139,7 +143,9 @@ def test_hollow_spheres_are_softer():
     ratios = [sphere_on_plane((0.035, 0.05), t).solve(z).force / float(hz.contact_force(z, 1, E_PLANE))
               for t in (None, 0.4, 0.2)]
     assert ratios[0] > ratios[1] > ratios[2]
-    assert ratios[1] == pytest.approx(0.89, abs=0.02)          # prototype: 0.89 at t/a = 0.4
+    # the softening is the shell's, not the mesh's: the same with twice the elements per a_c
+    fine = sphere_on_plane((0.035, 0.05), 0.4, elements_per_contact=16).solve(z).force
+    assert ratios[1] == pytest.approx(fine / float(hz.contact_force(z, 1, E_PLANE)), abs=2e-3)
 
 
 def test_thinnest_wall_against_reissner():

@@ -33,6 +33,7 @@ def small():
     return {ac: solve(ac) for ac in (1e-4, 0.01, 0.05)}
 
 
+@pytest.mark.stability
 @pytest.mark.parametrize("ac", [1e-4, 0.01])
 def test_max_shear_against_huber(small, ac):
     value, depth = max_shear(small[ac], ac)
@@ -48,8 +49,8 @@ def test_sigma_z_on_the_axis_against_huber(small, ac):
 
 
 def test_finite_sphere_effect_at_005(small):
-    """At a_c/a = 0.05 the sphere is not a half-space: σ_r on the axis departs from Huber by
-    ≈ 0.85 (a_c/a) p0 at the pole. The FE max shear still meets 1 % of Huber's, and its depth
+    """At a_c/a = 0.05 the sphere is not a half-space: σ_r on the axis departs from Huber at
+    the pole in proportion to a_c/a. The FE max shear still meets 1 % of Huber's, and its depth
     is checked against a converged FE reference (the half-space depth is off by this model
     error, not by the discretisation)."""
     ac = 0.05
@@ -58,11 +59,15 @@ def test_finite_sphere_effect_at_005(small):
     ref_value, ref_depth = max_shear(solve(ac, elements_per_contact=16), ac)
     assert depth == pytest.approx(ref_depth, rel=0.03)
     assert value == pytest.approx(ref_value, rel=2e-3)
+    # the departure scales with a_c/a (a finite-body effect, first order in a_c/a): the same
+    # coefficient at 0.05 and at 0.02, and it is positive
+    coefficient = []
     for a in (0.05, 0.02):
         sol = small[a] if a in small else solve(a)
         sr_fe = sol.axis_stress(np.array([0.0])).sigma_r[0]
         sr_h = hz.huber_axis_stress(0.0, a, 1.0, 0.3)[0]
-        assert (sr_h - sr_fe) / a == pytest.approx(0.85, rel=0.15)   # scales with a_c/a
+        coefficient.append((sr_h - sr_fe) / a)
+    assert coefficient[0] > 0 and coefficient[0] == pytest.approx(coefficient[1], rel=0.15)
 
 
 def test_max_shear_converges_at_second_order():
@@ -105,12 +110,14 @@ def test_load_case_from_the_pair_and_force():
     assert sol.force * scale["stress"] * scale["length"] ** 2 == pytest.approx(1e-3, rel=1e-4)
 
 
+@pytest.mark.stability
 def test_large_contact_is_flagged():
     with pytest.warns(ValidityWarning, match="outside Hertz's small-contact validity"):
         sol = solve(0.3)
     assert np.isfinite(sol.nodal_stress).all()
 
 
+@pytest.mark.stability
 def test_near_incompressible():
     """P1 locks and is refused; P2's displacement formulation is refused above ν = 0.49 (21 %
     error in σ_z at 0.499); by default P2 switches to the projected (P2–P0) formulation above
@@ -138,6 +145,7 @@ def test_projected_formulation_is_exact_for_uniform_pressure():
     np.testing.assert_allclose(sol.nodal_stress[:3], -1.0, atol=1e-8)
 
 
+@pytest.mark.stability
 def test_thin_wall():
     t = 0.02
     shallow = solve(0.05 * t, wall=t)

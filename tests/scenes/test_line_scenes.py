@@ -61,6 +61,7 @@ def test_wall_term_switch_and_one_answer_per_scene():
     assert broken_on > broken_off and broken_on >= per_bend * (1 - 1e-9)
 
 
+@pytest.mark.stability
 def test_line_without_bends_breaks_nothing():
     scene = parse_scene('outputs = ["bulk_density"]\nfigures = false\n[sizes]\ncount = 9\n'
                         '[[parameters.line.segments]]\nkind = "straight"\nlength = 20.0\n')
