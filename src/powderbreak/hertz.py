@@ -25,6 +25,7 @@ import numpy as np
 
 from ._validate import check_positive, check_real, positive_array
 from .parameters import Material
+from .registry import Registry
 
 
 # --- effective quantities --------------------------------------------------------------------
@@ -120,11 +121,14 @@ def critical_energy_from_effective(eff_radius, eff_modulus, failure_stress):
     return np.pi**5 / 60.0 * np.asarray(eff_radius, float) ** 3 * failure_stress**5 / eff_modulus**4
 
 
-#: Critical-energy corrections by method: name → "module:function" returning C for
-#: (wall_thickness t/a, strength σ_f/E*, criterion, poisson, radius_ratio). Loaded only when
-#: asked for and no correction is passed, so the core never imports the finite-element part.
-CORRECTION_PROVIDERS = {"fem": "powderbreak.fem.correction:correction"}
-CRITICAL_ENERGY_METHODS = ("hertz", *CORRECTION_PROVIDERS)
+#: Critical-energy correction providers by method: each returns C for (wall_thickness t/a,
+#: strength σ_f/E*, criterion, poisson, radius_ratio). A provider registers itself here when
+#: its module is imported (``powderbreak.fem.correction`` registers "fem"); the core never
+#: imports that module at load time — asking for a method imports the module named for it
+#: in :data:`PROVIDER_MODULES`, which registers it.
+CORRECTION_PROVIDERS: Registry = Registry("critical-energy correction provider")
+PROVIDER_MODULES = {"fem": "powderbreak.fem.correction"}
+CRITICAL_ENERGY_METHODS = ("hertz", *PROVIDER_MODULES)
 FAILURE_CRITERIA = ("pressure", "von_mises", "tension")
 #: Contact radius over particle radius at failure above which Hertz's small-strain theory
 #: (and the linear finite elements) are extrapolated: flagged with a ValidityWarning.
@@ -132,9 +136,10 @@ SMALL_STRAIN_CONTACT = 0.1
 
 
 def _provider(method):
-    import importlib
-    module, _, name = CORRECTION_PROVIDERS[method].partition(":")
-    return getattr(importlib.import_module(module), name)
+    if method not in CORRECTION_PROVIDERS:
+        import importlib
+        importlib.import_module(PROVIDER_MODULES[method])     # registers the provider
+    return CORRECTION_PROVIDERS[method]
 
 
 def failure_contact_ratio(radius_1, radius_2, body_1, body_2=None, stress=None):

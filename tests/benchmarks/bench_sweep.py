@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from powderbreak.scenes import parse_scene
-from powderbreak.sweep import dask_executor, run_sweep
+from powderbreak.studies.sweep import dask_executor, run_sweep
 
 SCENE = """outputs = ["fem_stress", "stress_depth"]
 figures = false

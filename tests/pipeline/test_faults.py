@@ -160,7 +160,7 @@ def test_a_cache_that_cannot_be_written_costs_time_not_results(fault, tmp_path, 
     if fault == "cache_path_is_a_file":
         cache.write_text("in the way")
     else:
-        import powderbreak.pipeline.cache as cache_module
+        import powderbreak.cache as cache_module
         error = OSError(28, "No space left on device") if fault == "no_space" else \
             PermissionError(13, "Permission denied")
         real = cache_module.os.fdopen

@@ -8,7 +8,7 @@ import pytest
 
 from powderbreak.pipeline import run_scene
 from powderbreak.scenes import load_scene
-from powderbreak.sweep import build_variants, trend_checks, run_sweep
+from powderbreak.studies.sweep import build_variants, trend_checks
 
 AIR = [15.0, 20.0, 25.0, 30.0, 38.0]
 
@@ -59,7 +59,7 @@ def test_bounds_and_conservation_on_every_variant(variants):
 
 
 def test_trend_checks_catch_a_reversal():
-    from powderbreak.sweep import SweepResult
+    from powderbreak.studies.sweep import SweepResult
     rows = [{"variant": i, "k": k, "out": v, "error": "", "failed_checks": []}
             for i, (k, v) in enumerate(zip([1, 2, 3], [1.0, 3.0, 2.0]))]
     result = SweepResult(("k",), ("out",), rows)
@@ -69,4 +69,3 @@ def test_trend_checks_catch_a_reversal():
     assert not down.passed
     rows[2]["failed_checks"] = ["x: y"]
     assert not trend_checks(result, {})[0].passed
-    assert run_sweep  # the scene's sweep runs through run_sweep (tests/test_sweep.py)

@@ -43,7 +43,7 @@ def execute(args) -> int:
     check_output_folder(out)
     executor, close = None, (lambda: None)
     if args.dask or args.scheduler:
-        from ..sweep import dask_executor
+        from ..studies.sweep import dask_executor
         executor, close = dask_executor(args.scheduler, max(args.jobs, 2))
     try:
         with warnings.catch_warnings():

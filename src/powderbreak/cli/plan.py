@@ -16,7 +16,7 @@ def add_parser(sub):
 
 def execute(args) -> int:
     from ..pipeline import plan_scene
-    from ..pipeline.cache import ResultCache
+    from ..cache import ResultCache
     from ..pipeline.runner import stage_keys
     from ..scenes import load_scene
     scene = load_scene(args.scene)

@@ -37,8 +37,9 @@ def execute(args) -> int:
     from ..pipeline.runner import _progress_factory
     from ..report.writer import atomic_directory, check_output_folder
     from ..scenes import load_scene
-    from ..sweep import (build_variants, check_outputs, check_scheduler_address, dask_executor,
-                         output_names, parse_values, plot, run_sweep, write_table)
+    from ..studies.sweep import (build_variants, check_outputs, check_scheduler_address,
+                                 dask_executor, output_names, parse_values, plot, run_sweep,
+                                 write_table)
     scene = load_scene(args.scene)
     if args.list_outputs:
         for stage, quantities in output_names(scene).items():

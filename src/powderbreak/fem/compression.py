@@ -125,7 +125,7 @@ def compression_table(poisson=0.3, walls=DEFAULT_WALLS, displacements=DEFAULT_DI
                       order=2, cache_dir=None, use_cache=True,
                       progress=lambda it, **kw: it) -> CompressionTable:
     """The table from the disk cache, or built and stored there."""
-    from ..pipeline.cache import ResultCache, code_fingerprint
+    from ..cache import ResultCache, code_fingerprint
     cache = ResultCache(cache_dir, enabled=use_cache)
     blob = json.dumps({"nu": float(poisson).hex(), "walls": [float(w).hex() for w in walls],
                        "d": [float(x).hex() for x in displacements], "order": order,

@@ -201,7 +201,7 @@ def _curve_within_zone(problem, z, fields):
 
 
 def table_key(poisson, walls, strengths, criteria, order, radius_ratios=(1.0,)) -> str:
-    from ..pipeline.cache import code_fingerprint
+    from ..cache import code_fingerprint
     blob = json.dumps({"nu": float(poisson).hex(), "walls": [float(w).hex() for w in walls],
                        "s": [float(s).hex() for s in strengths], "criteria": list(criteria),
                        "ratios": [float(q).hex() for q in radius_ratios],
@@ -213,7 +213,7 @@ def correction_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGT
                      criteria=CRITERIA, order=2, cache_dir=None, progress=lambda it, **kw: it,
                      use_cache=True, radius_ratios=(1.0,)) -> CorrectionTable:
     """The table from the disk cache, or built and stored there."""
-    from ..pipeline.cache import ResultCache
+    from ..cache import ResultCache
     cache = ResultCache(cache_dir, enabled=use_cache)
     key = table_key(poisson, walls, strengths, criteria, order, radius_ratios)
     table = cache.load("correction-table", key)
@@ -236,3 +236,6 @@ def correction(wall_thickness, strength, criterion="pressure", poisson=0.3,
     if key not in _TABLES:
         _TABLES[key] = correction_table(poisson)
     return _TABLES[key].correction(wall_thickness, strength, criterion, radius_ratio)
+
+
+hz.CORRECTION_PROVIDERS.register("fem", correction)

@@ -211,7 +211,7 @@ def _cached_build(key):
     import hashlib
     import json
 
-    from ..pipeline.cache import ResultCache, code_fingerprint
+    from ..cache import ResultCache, code_fingerprint
     cache = ResultCache()
     digest = hashlib.sha256(json.dumps([repr(key), code_fingerprint()]).encode()).hexdigest()[:24]
     mesh = cache.load("sphere-mesh", digest)

@@ -1,29 +1,18 @@
-"""On-disk cache of stage results, keyed by a hash of everything the result depends on."""
+"""Cache keys of stage results: a hash of everything a result depends on. The cache itself
+(:class:`~powderbreak.cache.ResultCache`) sits below the layers, in :mod:`powderbreak.cache`."""
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import hashlib
 import json
 import math
-import os
-import pickle
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
-
-
-def default_cache_dir() -> Path:
-    """$POWDERBREAK_CACHE, else $XDG_CACHE_HOME/powderbreak, else ~/.cache/powderbreak."""
-    env = os.environ.get("POWDERBREAK_CACHE")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "powderbreak"
+from ..cache import (MAGIC, ResultCache, code_fingerprint, default_cache_dir,  # noqa: F401
+                     file_digest)
 
 
 def _canonical(obj):
@@ -48,27 +37,6 @@ def _canonical(obj):
     return obj
 
 
-@functools.lru_cache(maxsize=1)
-def code_fingerprint() -> str:
-    """SHA-256 of the package's own source files: any change of code invalidates the cache,
-    so a stale result can never outlive the code that made it."""
-    root = Path(__file__).resolve().parents[1]
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(str(path.relative_to(root)).encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
-
-
-def file_digest(path) -> str:
-    """SHA-256 of a file's content (a missing file hashes as such: the stage then fails on it
-    with its own message)."""
-    try:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-    except OSError:
-        return "missing"
-
-
 def cache_key(stage, params, options, radii, upstream_keys) -> str:
     """SHA-256 over the stage's name and version, the package version and source code, the
     parameter groups the stage reads (``Stage.reads``), its options, the radii and the keys of
@@ -91,92 +59,3 @@ def cache_key(stage, params, options, radii, upstream_keys) -> str:
                "radii": _canonical(np.asarray(radii, float)), "upstream": sorted(upstream_keys)}
     blob = json.dumps(payload, sort_keys=True, separators=(",", ":")).encode()
     return hashlib.sha256(blob).hexdigest()[:32]
-
-
-#: First bytes of every cache entry: the format, then the entry's key and the SHA-256 of the
-#: pickled payload. An entry that does not carry them, or whose payload does not hash to
-#: them, is a miss (and is replaced by the next store).
-MAGIC = b"powderbreak-cache-1\n"
-
-
-class ResultCache:
-    """Pickled stage results in ``directory``; every entry is verified when read (format,
-    key, checksum) and treated as a miss otherwise; writes are atomic and leave no temporary
-    file behind, whatever fails."""
-
-    def __init__(self, directory: Path | None = None, enabled: bool = True):
-        self.directory = Path(directory) if directory is not None else default_cache_dir()
-        self.enabled = enabled
-        if enabled:
-            self._clean_stale()
-
-    def _clean_stale(self) -> None:
-        """Remove the temporary files of writers that were killed (the file names carry
-        their process ids)."""
-        from .._files import pid_alive
-        try:
-            names = [p for p in self.directory.glob(".tmp-*.pkl")]
-        except OSError:
-            return
-        for p in names:
-            parts = p.name.split("-")
-            if len(parts) > 2 and parts[1].isdigit() and not pid_alive(int(parts[1])):
-                try:
-                    p.unlink()
-                except OSError:
-                    pass
-
-    def _path(self, stage_name: str, key: str) -> Path:
-        return self.directory / f"{stage_name}-{key}.pkl"
-
-    def contains(self, stage_name: str, key: str) -> bool:
-        """Whether a verified entry is there (what ``powderbreak plan`` reports)."""
-        return self.load(stage_name, key) is not None
-
-    def load(self, stage_name: str, key: str, expect: type | None = None):
-        """The stored result, or ``None`` (a miss) when there is none, when it fails the
-        checks, or when it is not an instance of ``expect``."""
-        if not self.enabled:
-            return None
-        try:
-            with open(self._path(stage_name, key), "rb") as fh:
-                blob = fh.read()
-        except OSError:
-            return None
-        head = MAGIC + key.encode() + b"\n"
-        if not blob.startswith(head) or len(blob) < len(head) + 64:
-            return None
-        digest, payload = blob[len(head):len(head) + 64], blob[len(head) + 64:]
-        if hashlib.sha256(payload).hexdigest().encode() != digest:
-            return None
-        try:
-            value = pickle.loads(payload)
-        except Exception:           # a payload from another code version: recompute it
-            return None
-        if expect is not None and not isinstance(value, expect):
-            return None
-        return value
-
-    def store(self, stage_name: str, key: str, result) -> None:
-        if not self.enabled:
-            return
-        tmp = None
-        try:
-            payload = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
-            self.directory.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=f".tmp-{os.getpid()}-",
-                                       suffix=".pkl")
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(MAGIC + key.encode() + b"\n")
-                fh.write(hashlib.sha256(payload).hexdigest().encode())
-                fh.write(payload)
-            os.replace(tmp, self._path(stage_name, key))
-            tmp = None
-        except (OSError, pickle.PicklingError, TypeError, AttributeError):
-            pass   # a cache that cannot be written only costs time
-        finally:
-            if tmp is not None:
-                try:
-                    os.unlink(tmp)
-                except OSError:
-                    pass

@@ -81,7 +81,7 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
     (default ``reports/<scene name>``) atomically.
 
     Stage results are cached under ``cache_dir`` (see
-    :func:`~powderbreak.pipeline.cache.default_cache_dir`) unless ``use_cache`` is false.
+    :func:`~powderbreak.cache.default_cache_dir`) unless ``use_cache`` is false.
     """
     from ..stages import STAGES
     plan = plan_scene(scene)
@@ -128,7 +128,7 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
 
 def _run_scene_sweep(run, cache_dir, use_cache, bar):
     """The scene's own [sweep] (vary, outputs, trends) for its report, with the trend checks."""
-    from ..sweep import run_sweep, trend_checks
+    from ..studies.sweep import run_sweep, trend_checks
     spec = run.scene.raw["sweep"]
     t0 = time.perf_counter()
     run.sweep = run_sweep(run.scene, spec["vary"], spec.get("outputs", []), cache_dir=cache_dir,

@@ -425,7 +425,7 @@ def write_report(run, target: Path, figures) -> Path:
                 table_files[f"{name}.{tname}"] = fname
         sweep_files = []
         if run.sweep is not None:
-            from ..sweep import plot, write_table
+            from ..studies.sweep import plot, write_table
             write_table(run.sweep, tmp / "sweep.csv")
             if run.scene.figures and any(not r["error"] for r in run.sweep.rows):
                 for i, out in enumerate(run.sweep.outputs):

@@ -176,7 +176,7 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
     sweep = data.get("sweep", {})
     if sweep.get("vary"):
         # the scene's own sweep: every variant a valid scene, every output one its plan reports
-        from ..sweep import build_variants, check_outputs
+        from ..studies.sweep import build_variants, check_outputs
         check_outputs(order, sweep.get("outputs", []))
         build_variants(scene, sweep["vary"])
     return scene

@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import PowderbreakError, SceneError
-from .scenes import scene_from_data
+from ..errors import PowderbreakError, SceneError
+from ..scenes import scene_from_data
 
 
 def parse_values(text: str) -> list:
@@ -100,7 +100,7 @@ def build_variants(scene, vary: dict) -> list[Variant]:
 def _run_variant(data, index, assignments, outputs, cache_dir, use_cache=True):
     """Worker: run one variant (no report), return its row; never raises. The row also
     lists the variant's failed oracle checks ('failed_checks')."""
-    from .pipeline import run_scene
+    from ..pipeline import run_scene
     row = {"variant": index, **{k: v for k, v in assignments.items()}, "error": "",
            "failed_checks": []}
     try:
@@ -124,8 +124,8 @@ def _run_variant(data, index, assignments, outputs, cache_dir, use_cache=True):
 def output_names(scene) -> dict:
     """What ``--output`` accepts for ``scene``: stage → the quantity patterns it reports
     (``limit_t*``: one per wall thickness), for the stages in the scene's plan."""
-    from .pipeline import plan_scene
-    from .stages import STAGES
+    from ..pipeline import plan_scene
+    from ..stages import STAGES
     return {name: STAGES[name].quantities for name in plan_scene(scene).order}
 
 
@@ -133,8 +133,8 @@ def check_outputs(scene, outputs) -> None:
     """Every output is '<stage>.<quantity>' with a stage in the scene's plan and a quantity
     that stage reports; otherwise a :class:`SceneError` naming it, with a close match.
     ``scene`` is a scene or its planned stage names."""
-    from ._validate import close_matches
-    from .stages import STAGES
+    from .._validate import close_matches
+    from ..stages import STAGES
     names = (output_names(scene) if hasattr(scene, "raw")
              else {n: STAGES[n].quantities for n in scene})
     for out in outputs:
@@ -159,8 +159,8 @@ def run_sweep(scene, vary: dict, outputs, *, jobs=1, executor=None, cache_dir=No
               progress=lambda it, **kw: it, use_cache=True) -> SweepResult:
     """Run every variant; ``executor`` is any concurrent.futures-style executor (a Dask
     client's ``get_executor()``); by default a local process pool of ``jobs`` workers."""
-    from .pipeline.cache import default_cache_dir
-    from .pipeline.runner import stage_keys
+    from ..cache import default_cache_dir
+    from ..pipeline.runner import stage_keys
     variants = build_variants(scene, vary)
     outputs = tuple(outputs)
     check_outputs(variants[0].scene, outputs)
@@ -172,8 +172,8 @@ def run_sweep(scene, vary: dict, outputs, *, jobs=1, executor=None, cache_dir=No
             counts.setdefault((name, key), []).append(v)
     shared = [(name, vs[0]) for (name, key), vs in counts.items() if len(vs) > 1]
     if shared:
-        from .pipeline import run_scene
-        from .stages import STAGES
+        from ..pipeline import run_scene
+        from ..stages import STAGES
         for name, v in shared:
             scene_s = replace(v.scene, outputs=STAGES[name].provides, figures=False)
             run_scene(scene_s, cache_dir=cache_dir, progress=False, write=False,
@@ -204,7 +204,7 @@ def trend_checks(result: SweepResult, trends: dict) -> list:
     'increasing' or 'decreasing' along the first swept key, the other keys fixed): the error
     is the largest step against the trend relative to the output's range (0 when monotone),
     tolerance 0; and one that every variant passed its own oracle checks."""
-    from .pipeline.stage import Check
+    from ..pipeline.stage import Check
     key, others = result.keys[0], result.keys[1:]
     checks = []
     ok = [r for r in result.rows if not r["error"]]
@@ -233,7 +233,7 @@ def write_table(result: SweepResult, path) -> Path:
              for o in result.outputs}
     header = ["variant", *result.keys, *(f"{o} ({units[o]})" if units[o] else o
                                          for o in result.outputs), "error"]
-    from .report.writer import csv_cell
+    from ..report.writer import csv_cell
     tmp = path.with_name(f".{path.name}.tmp")
     with open(tmp, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
@@ -248,7 +248,7 @@ def write_table(result: SweepResult, path) -> Path:
 def plot(result: SweepResult, output: str, path, formats=("png",)) -> list:
     """The output against the first swept key, one line per combination of the others,
     written at ``path`` (its stem) in each of ``formats``; returns the files."""
-    from .report.figures import new_figure, save
+    from ..report.figures import new_figure, save
     key, others = result.keys[0], result.keys[1:]
     fig, ax = new_figure(width=6.0, height=4.0)
     groups = {}

@@ -5,7 +5,7 @@ import pytest
 
 from powderbreak.errors import SceneError
 from powderbreak.scenes import parse_scene
-from powderbreak.sweep import build_variants, parse_values, run_sweep
+from powderbreak.studies.sweep import build_variants, parse_values, run_sweep
 
 LINE = """outputs = ["bulk_density"]
 figures = false
@@ -52,7 +52,7 @@ def test_pool_and_dask_give_the_same_table(tmp_path):
     pool = run_sweep(scene, VARY, OUT, jobs=2, cache_dir=tmp_path / "c1")
     assert {"flow", "hertz", "inlet_psd"} <= set(pool.shared_stages)    # computed once
     assert not pool.failed()
-    from powderbreak.sweep import dask_executor
+    from powderbreak.studies.sweep import dask_executor
     executor, close = dask_executor(None, 2)
     try:
         dask = run_sweep(scene, VARY, OUT, executor=executor, cache_dir=tmp_path / "c2")

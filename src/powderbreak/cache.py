@@ -1,0 +1,131 @@
+"""The on-disk result cache, below every layer: the pipeline keys stage results in it, and
+the finite-element layer its tables and meshes, without either importing the other. Every
+entry is verified when read (format, key, checksum); writes are atomic."""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+import pickle
+import tempfile
+from pathlib import Path
+
+
+def default_cache_dir() -> Path:
+    """$POWDERBREAK_CACHE, else $XDG_CACHE_HOME/powderbreak, else ~/.cache/powderbreak."""
+    env = os.environ.get("POWDERBREAK_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "powderbreak"
+
+
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """SHA-256 of the package's own source files: any change of code invalidates the cache,
+    so a stale result can never outlive the code that made it."""
+    root = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def file_digest(path) -> str:
+    """SHA-256 of a file's content (a missing file hashes as such: the stage then fails on it
+    with its own message)."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return "missing"
+
+
+#: First bytes of every cache entry: the format, then the entry's key and the SHA-256 of the
+#: pickled payload. An entry that does not carry them, or whose payload does not hash to
+#: them, is a miss (and is replaced by the next store).
+MAGIC = b"powderbreak-cache-1\n"
+
+
+class ResultCache:
+    """Pickled results (stage results, tables, meshes) in ``directory``; every entry is verified when read (format,
+    key, checksum) and treated as a miss otherwise; writes are atomic and leave no temporary
+    file behind, whatever fails."""
+
+    def __init__(self, directory: Path | None = None, enabled: bool = True):
+        self.directory = Path(directory) if directory is not None else default_cache_dir()
+        self.enabled = enabled
+        if enabled:
+            self._clean_stale()
+
+    def _clean_stale(self) -> None:
+        """Remove the temporary files of writers that were killed (the file names carry
+        their process ids)."""
+        from ._files import pid_alive
+        try:
+            names = [p for p in self.directory.glob(".tmp-*.pkl")]
+        except OSError:
+            return
+        for p in names:
+            parts = p.name.split("-")
+            if len(parts) > 2 and parts[1].isdigit() and not pid_alive(int(parts[1])):
+                try:
+                    p.unlink()
+                except OSError:
+                    pass
+
+    def _path(self, stage_name: str, key: str) -> Path:
+        return self.directory / f"{stage_name}-{key}.pkl"
+
+    def contains(self, stage_name: str, key: str) -> bool:
+        """Whether a verified entry is there (what ``powderbreak plan`` reports)."""
+        return self.load(stage_name, key) is not None
+
+    def load(self, stage_name: str, key: str, expect: type | None = None):
+        """The stored result, or ``None`` (a miss) when there is none, when it fails the
+        checks, or when it is not an instance of ``expect``."""
+        if not self.enabled:
+            return None
+        try:
+            with open(self._path(stage_name, key), "rb") as fh:
+                blob = fh.read()
+        except OSError:
+            return None
+        head = MAGIC + key.encode() + b"\n"
+        if not blob.startswith(head) or len(blob) < len(head) + 64:
+            return None
+        digest, payload = blob[len(head):len(head) + 64], blob[len(head) + 64:]
+        if hashlib.sha256(payload).hexdigest().encode() != digest:
+            return None
+        try:
+            value = pickle.loads(payload)
+        except Exception:           # a payload from another code version: recompute it
+            return None
+        if expect is not None and not isinstance(value, expect):
+            return None
+        return value
+
+    def store(self, stage_name: str, key: str, result) -> None:
+        if not self.enabled:
+            return
+        tmp = None
+        try:
+            payload = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
+            self.directory.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=f".tmp-{os.getpid()}-",
+                                       suffix=".pkl")
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(MAGIC + key.encode() + b"\n")
+                fh.write(hashlib.sha256(payload).hexdigest().encode())
+                fh.write(payload)
+            os.replace(tmp, self._path(stage_name, key))
+            tmp = None
+        except (OSError, pickle.PicklingError, TypeError, AttributeError):
+            pass   # a cache that cannot be written only costs time
+        finally:
+            if tmp is not None:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
