@@ -19,17 +19,9 @@ from powderbreak.pipeline.cache import MAGIC, ResultCache
 from powderbreak.pipeline.runner import stage_keys
 from powderbreak.pipeline.stage import StageResult
 from powderbreak.scenes import parse_scene
+from scene_texts import light_line
 
-LINE = """name = "faults"
-outputs = ["bulk_density"]
-figures = true
-[sizes]
-count = 9
-[drift]
-full_model_radii = [5e-6]
-[fracture_rate]
-breakage_model = "vogel_peukert"
-"""
+LINE = light_line("faults", figures=True)
 
 
 def _physics(summary: dict) -> dict:

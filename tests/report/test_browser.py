@@ -86,9 +86,8 @@ def test_a_fresh_report_renders_with_all_figures(tmp_path):
     every figure loads and the summary's numbers are on the page."""
     from powderbreak.pipeline import run_scene
     from powderbreak.scenes import parse_scene
-    scene = parse_scene('name = "fresh"\noutputs = ["bulk_density"]\nfigures = true\n'
-                        '[sizes]\ncount = 9\n[drift]\nfull_model_radii = [5e-6]\n'
-                        '[fracture_rate]\nbreakage_model = "vogel_peukert"\n')
+    from scene_texts import light_line
+    scene = parse_scene(light_line("fresh", figures=True))
     out = tmp_path / "fresh"
     run_scene(scene, out, progress=False)
     summary = json.loads((out / "summary.json").read_text())

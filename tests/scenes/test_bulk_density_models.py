@@ -16,18 +16,9 @@ import pytest
 
 from powderbreak.pipeline import run_scene
 from powderbreak.scenes import parse_scene
+from scene_texts import light_line
 
-LINE = """name = "bulk_models"
-outputs = ["bulk_density"]
-figures = false
-[sizes]
-count = 9
-[drift]
-full_model_radii = [5e-6]
-[fracture_rate]
-breakage_model = "vogel_peukert"
-[bulk_density]
-"""
+LINE = light_line("bulk_models", extra="[bulk_density]\n")
 
 
 def _run(tmp_path, **options):

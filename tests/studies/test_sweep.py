@@ -6,19 +6,10 @@ import pytest
 from powderbreak.errors import SceneError
 from powderbreak.scenes import parse_scene
 from powderbreak.studies.sweep import build_variants, parse_values, run_sweep
+from scene_texts import light_line
 
-LINE = """outputs = ["bulk_density"]
-figures = false
-[sizes]
-count = 9
-[drift]
-full_model_radii = [5e-6]
-[fracture_rate]
-breakage_model = "vogel_peukert"
-[sweep]
-vary = { "parameters.conditions.particle_speed" = [10.0, 20.0] }
-outputs = ["bulk_density.bulk_density_change_percent"]
-"""
+LINE = light_line(extra='[sweep]\nvary = { "parameters.conditions.particle_speed" = [10.0, 20.0] }\n'
+                        'outputs = ["bulk_density.bulk_density_change_percent"]\n')
 VARY = {"parameters.conditions.particle_speed": [10.0, 20.0], "fracture_rate.vp_f_mat": [1.0, 10.0]}
 OUT = ["bulk_density.bulk_density_change_percent", "psd_evolution.d43_change"]
 

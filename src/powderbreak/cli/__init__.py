@@ -83,6 +83,11 @@ def main(argv=None) -> int:
         return _main(argv, debug, interrupted)
 
 
+def _interrupted() -> int:
+    print("powderbreak: interrupted; the previous report is left as it was", file=sys.stderr)
+    return 130
+
+
 def _main(argv, debug, interrupted) -> int:
     try:
         parser = build_parser()
@@ -101,15 +106,12 @@ def _main(argv, debug, interrupted) -> int:
     except SystemExit as exc:        # --help and --version
         return int(exc.code or 0)
     except KeyboardInterrupt:
-        print("powderbreak: interrupted; the previous report is left as it was", file=sys.stderr)
-        return 130
+        return _interrupted()
     except Exception as exc:         # a failed computation: one line, the traceback on --debug
         if interrupted():
             # Ctrl-C inside a C extension's import or a callback surfaces as another error
             # (ImportError "initialization failed"): it is still the interrupt
-            print("powderbreak: interrupted; the previous report is left as it was",
-                  file=sys.stderr)
-            return 130
+            return _interrupted()
         if debug:
             raise
         first = str(exc).splitlines()[0] if str(exc) else ""

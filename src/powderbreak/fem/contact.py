@@ -36,16 +36,15 @@ Nondimensional: lengths over body 1's radius a, stresses over E1.
 
 from __future__ import annotations
 
+import functools
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
+from scipy.optimize import brentq
 
 from .._threads import blas_threads
 from .._validate import check_choice, check_positive, check_real
-from scipy.optimize import brentq
-
 from ..errors import ParameterError, ValidityWarning
 from .hertz_loading import HertzProblem
 from .meshes import SphereMesh, sphere_section
@@ -75,7 +74,6 @@ class Surface:
     z_starts: np.ndarray
     z_ends: np.ndarray
     local: np.ndarray           # (facets, 2 or 3): index into ``dofs`` of lo, hi, midside
-    n_dofs: int                 # the body's total number of dofs (for sparse traces)
 
     def locate(self, r):
         r = np.asarray(r, float)
@@ -102,13 +100,6 @@ class Surface:
         """z of the discrete (straight-facet) surface at radii r."""
         k, t = self.locate(r)
         return self.z_starts[k] + t * (self.z_ends[k] - self.z_starts[k])
-
-    def sparse(self, r):
-        """The same trace as a sparse matrix over all of the body's dofs."""
-        k, t = self.locate(r)
-        rows = np.repeat(np.arange(len(k)), self.local.shape[1])
-        cols = self.dofs[self.local[k]].ravel()
-        return sp.csr_matrix((self.shape(t).ravel(), (rows, cols)), shape=(len(k), self.n_dofs))
 
 
 @dataclass
@@ -148,14 +139,12 @@ class ContactBody:
         rank = np.empty_like(by_r)
         rank[by_r] = np.arange(len(by_r))
         return Surface(dofs[by_r], x[0, by_r], x[1, by_r], m.p[0, lo], m.p[0, hi],
-                       m.p[1, lo], m.p[1, hi], rank[local.reshape(global_local.shape)],
-                       int(b.N))
+                       m.p[1, lo], m.p[1, hi], rank[local.reshape(global_local.shape)])
 
-    def trace_matrix(self, radii, r_max):
-        """Sparse B (len(radii) × N): u_z of the outer surface at the given radii (units of
-        this body's radius), along the discrete boundary; and the surface height there."""
-        s = self.surface(r_max, cover=True)
-        return s.sparse(radii), s.height(radii)
+    @functools.cached_property
+    def outer_surface(self) -> Surface:
+        """The whole outer surface (its heights, for fields read along it), built once."""
+        return self.surface(np.inf, cover=True)
 
     def compliance(self, surface: Surface, scale: float):
         """X = K⁻¹ Eᵀ / (E R) on the free dofs for the surface dofs (one block solve) and the

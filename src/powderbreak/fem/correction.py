@@ -34,7 +34,7 @@ from .. import hertz as hz
 from .._validate import check_choice, check_real
 from ..errors import ParameterError, ValidityWarning
 from .contact import sphere_on_plane, two_spheres
-from .energy import CRITERIA, crossing, energy_to, load_curve
+from .energy import CRITERIA, LoadCurve, crossing, energy_to, load_curve
 
 DEFAULT_WALLS = (0.02, 0.05, 0.1, 0.2, 0.4, 1.0)       # t/a; 1.0 is the solid sphere
 DEFAULT_STRENGTHS = tuple(np.geomspace(1e-4, 1e-2, 9))  # s = σ_f/E* of the pair
@@ -109,19 +109,18 @@ def _interpolate_last(data, axis, x):
     return out.reshape(data.shape[:-1]) if data.ndim > 1 else out[0]
 
 
-def _ladder(strengths, poisson, a_star):
+def _ladder(strengths, a_star):
     """Hertz contact radii at failure and approaches z/a covering them (mutual approach of the
     pair; for a/α = 1 the plane problem's, half of it)."""
-    e_prime = float(hz.plane_strain_modulus(1.0, poisson))
     ac = np.pi * np.asarray(strengths) * a_star / 2      # a_c = π σ_f a*/(2E*), σ_f = s E*
-    return ac, np.geomspace((0.6 * ac.min()) ** 2 / a_star, (2.0 * ac.max()) ** 2 / a_star, 40), e_prime
+    return ac, np.geomspace((0.6 * ac.min()) ** 2 / a_star, (2.0 * ac.max()) ** 2 / a_star, 40)
 
 
 def _curve(args):
     """One load curve of the table (module-level, so that worker processes can run it)."""
     t, q, strengths, poisson, order, fields = args
     a_star = 1.0 / (1.0 + q)
-    ac, z, _ = _ladder(strengths, poisson, a_star)
+    ac, z = _ladder(strengths, a_star)
     radii = tuple(np.geomspace(0.6 * ac.min(), 2.0 * ac.max(), 6))
     wall = None if t >= 1.0 else t
     if abs(q - 1.0) < 1e-12:
@@ -177,7 +176,7 @@ def correction_from_curve(curve, criterion, strength, radius_ratio, poisson) -> 
     a_star = 1.0 / (1.0 + radius_ratio)
     e_star = float(hz.effective_modulus(1.0, poisson))   # the pair's E* over E (one material)
     sigma = strength * e_star
-    m = np.asarray(curve[criterion if criterion != "pressure" else "peak_pressure"])
+    m = LoadCurve(**curve).measure(criterion)
     try:
         z_f = crossing(curve["approach"], m, sigma)
     except ParameterError:

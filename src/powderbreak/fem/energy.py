@@ -8,9 +8,9 @@ thin shell (t/a ≤ 0.1) the contact-edge tension falls once membrane compressio
 before the inner wall's bending tension takes over and rises. A brittle particle fails when a
 measure first reaches the threshold, so the failure approach z_f is the first crossing of
 m(z) = threshold (log–log interpolation between steps, refined by extra solves inside the
-bracket), and :meth:`LoadCurve.reached` — the largest value reached so far — is the monotone
-measure to tabulate; where the threshold passes a local maximum of the tension, z_f (and the
-energy) jump to the later branch. The energy to failure is
+bracket); :meth:`LoadCurve.reached`, the largest value reached so far, is the monotone view
+of the same. Where the threshold passes a local maximum of the tension, z_f (and the energy)
+jump to the later branch. The energy to failure is
 
     E_c = ∫0^{z_f} P dz
 
@@ -77,7 +77,7 @@ def edge_tension(solution, contact_radius, body):
     at a_c/a = 0.01 it is 9 % below it, the finite sphere's own effect (converged in n).
     """
     r = contact_radius * np.linspace(*EDGE_WINDOW, 33)
-    height = body.surface(1.2 * r[-1], cover=True).height(r)
+    height = body.outer_surface.height(r)
     s1 = solution.stress_at(r, height - 1e-9 * contact_radius).principal()[:, 0]
     (a, b), *_ = np.linalg.lstsq(np.column_stack([1 / r**2, 1 / r]), s1, rcond=None)
     return float(a / contact_radius**2 + b / contact_radius)
