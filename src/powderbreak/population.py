@@ -150,7 +150,7 @@ class LineState:
         return 1.0 - (self.unbroken @ self.pivots) / (self.number @ self.pivots)
 
 
-def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, atol=0.0,
+def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, atol=1e-9,
               method="BDF", jacobian=None) -> LineState:
     """Integrate the fixed-pivot breakage equation through ``segments``.
 
@@ -161,6 +161,10 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
     selection : function (segment index, N) -> S (1/s) per pivot.
     segments : list of (label, residence time (s)).
     jacobian : optional function (segment index, N) -> dS/dN (n, n), for the nonlinear rate.
+    rtol : relative tolerance of the implicit solver (–).
+    atol : absolute tolerance on each bin's share of the volume, N_i x_i / Σ_j N_j x_j (–):
+        a bin holding less than that is resolved only to that level, so the solver does
+        not spend its steps on the number of fragments too small to carry volume.
 
     The implicit solver (BDF by default; LSODA, which switches between Adams and BDF, is
     faster on mild rates) integrates N alone, its Jacobian n × n and factorised with one BLAS
@@ -179,7 +183,9 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
     unit = max(float(n0 @ x), 1e-300) / x.max()
     states, unbroken, times, labels, t, nfev = [n0], [n0], [0.0], ["inlet"], 0.0, 0
     u = n0.copy()
-    m = len(x)
+    check_positive("atol", atol)
+    # in the solver's variable y = N x_max / V, a bin's volume share is y_i x_i / x_max
+    atol_y = atol * x.max() / x
     g, w = np.polynomial.legendre.leggauss(4)
     for k, (label, duration) in enumerate(segments):
         check_real(f"segment {label!r} residence time", duration, lower=0.0, lower_open=False)
@@ -203,7 +209,7 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
         if duration > 0 and np.any(S0 > 0):
             with blas_threads(1):
                 sol = solve_ivp(rhs, (0.0, duration), y0, method=method, rtol=rtol,
-                                atol=atol or 1e-12 * max(y0.max(), 1e-300), jac=jac,
+                                atol=atol_y, jac=jac,
                                 dense_output=True)
                 if sol.status < 0:
                     raise RuntimeError(f"population balance failed in {label}: {sol.message}")

@@ -42,12 +42,16 @@ def main(argv=None):
     lines_100, _ = _line(100, args.repeats, p)
     lines_256, t256 = _line(256, args.repeats, p)
     lines += ["", "## Population balance, 20 bends (and 20 straight runs)", "",
-              "| bins | ms (median) | volume drift | right-hand sides | broken fraction |",
-              "|---|---|---|---|---|", lines_100, lines_256, "",
+              "rtol 1e-6 and the default atol (1e-9 of the volume per bin); the error is "
+              "Σ x_i |N_i − N_i,ref| / Σ x_i N_i,ref at the outlet against rtol 1e-11, "
+              "atol 1e-15.", "",
+              "| bins | ms (median) | error | volume drift | right-hand sides | broken fraction |",
+              "|---|---|---|---|---|---|", lines_100, lines_256, "",
               f"Target (issue 12): 256 bins through 20 bends ≤ 0.3 s under load; measured "
-              f"{t256:.2f} s here (idle); previously 13.4 s with OpenBLAS's default threads "
-              "(5–25 s), 0.57 s single-threaded. reports/benchmarks/threads.md has the loaded "
-              "case."]
+              f"{t256:.2f} s here (idle); 0.66 s with the former absolute tolerance (10⁻¹² of "
+              "the largest scaled number, which resolved the count of fragments too small to "
+              "carry volume: 2588 right-hand sides); 13.4 s with OpenBLAS's default threads "
+              "(5–25 s). reports/benchmarks/threads.md has the loaded case."]
     from powderbreak.studies.convergence import population
     conv = population(max(1, args.repeats // 2))
     lines += ["", "## Error against run time, Ziff–McGrady S = x, n0 = e^-x, t = 1", "",
@@ -88,12 +92,17 @@ def _line(n, repeats, p):
     segs = [item for i in range(20) for item in ((f"straight {i}", 0.25), (f"bend {i}", 0.04))]
     KI = stats.kernel * stats.breakage
 
-    def line():
+    def line(**tolerances):
         return pb.integrate(x, n0, pb.binary_uniform(),
-                            lambda k, N: KI @ N if k % 2 else np.zeros_like(N), segs, rtol=1e-6,
-                            jacobian=lambda k, N: KI if k % 2 else np.zeros_like(KI))
-    t, state = median_time(line, repeats)
-    row = (f"| {n} | {t * 1e3:.0f} | {abs(state.volume[-1] / state.volume[0] - 1):.1e} | "
+                            lambda k, N: KI @ N if k % 2 else np.zeros_like(N), segs,
+                            jacobian=lambda k, N: KI if k % 2 else np.zeros_like(KI),
+                            **tolerances)
+    t, state = median_time(lambda: line(rtol=1e-6), repeats)
+    reference = line(rtol=1e-11, atol=1e-15)
+    # the outlet's volume distribution against a solve 10^5 times tighter
+    error = np.abs(state.number[-1] - reference.number[-1]) @ x / (reference.number[-1] @ x)
+    row = (f"| {n} | {t * 1e3:.0f} | {error:.1e} | "
+           f"{abs(state.volume[-1] / state.volume[0] - 1):.1e} | "
            f"{state.nfev} | {state.broken_fraction()[-1]:.3f} |")
     return row, t
 

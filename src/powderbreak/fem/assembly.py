@@ -69,6 +69,23 @@ def stress_at_points(basis, u, lam, mu):
                      lam * tr + 2 * mu * ett, mu * grz])
 
 
+def stress_matrices(basis, scalar_basis, lam, mu):
+    """The four stress matrices G_c[j, k] = ∫ σ_c(N_k) φ_j dr dz (c = r, z, θ, rz; scalar
+    rows, vector columns), the form ``forms.stress_component_matrix`` assembled at once: a
+    load case's projection right-hand side is then G_c u. Both bases must share the mesh
+    and the quadrature."""
+    E, _ = _strains(basis)                                       # (k, 4, e, p)
+    tr = E[:, 0] + E[:, 1] + E[:, 2]
+    sigma = (lam * tr + 2 * mu * E[:, 0], lam * tr + 2 * mu * E[:, 1],
+             lam * tr + 2 * mu * E[:, 2], mu * E[:, 3])
+    phi_w = np.array([np.asarray(phi) for (phi,) in scalar_basis.basis]) * scalar_basis.dx
+    rows = np.repeat(scalar_basis.element_dofs.T, basis.element_dofs.shape[0], axis=1).ravel()
+    cols = np.tile(basis.element_dofs.T, (1, scalar_basis.element_dofs.shape[0])).ravel()
+    shape = (scalar_basis.N, basis.N)
+    return [sp.csr_matrix((np.einsum("jep,kep->ejk", phi_w, s_c).ravel(), (rows, cols)),
+                          shape=shape) for s_c in sigma]
+
+
 def projection_rhs(scalar_basis, values):
     """∫ f φ_j dr dz for every scalar basis function, f given at the quadrature points
     (..., elements, points); one weighted sum and bincount per local function."""

@@ -22,7 +22,7 @@ from ..errors import ParameterError, ValidityWarning
 from .. import hertz as hz
 from ..hertz import AxisymmetricStress
 from . import forms
-from .assembly import projection_rhs, stiffness_matrix, stress_at_points
+from .assembly import projection_rhs, stiffness_matrix, stress_at_points, stress_matrices
 from .linsolve import factorize
 from .meshes import SphereMesh, check_resolution, pole_element_size, sphere_section
 
@@ -187,8 +187,8 @@ class HertzProblem:
                                      stress_at_points(self.basis, u, self.lam, self.mu))
                 return self._cache["M"](rhs.T).T          # the four components in one solve
             if "G" not in self._cache:
-                self._cache["G"] = [asm(forms.stress_component_matrix(i, self.lam, self.mu),
-                                        self.basis, self.scalar_basis) for i in range(4)]
+                self._cache["G"] = stress_matrices(self.basis, self.scalar_basis, self.lam,
+                                                   self.mu)
             return self._cache["M"](np.column_stack([g @ u for g in self._cache["G"]])).T
         uh = self.basis.interpolate(u)
         extra = {}
