@@ -30,3 +30,30 @@ def blas_threads(limit: int = 1):
         return
     with threadpool_limits(limits=limit, user_api="blas"):
         yield
+
+
+def pool_worker_setup() -> None:
+    """Initializer of powderbreak's process pools: each worker uses one BLAS thread for its
+    whole life, and ends when the process that started it ends.
+
+    Processes side by side already use the cores; OpenBLAS's threads in each of them (spinning
+    while they wait) oversubscribe the machine and made a two-worker run twice as slow as one
+    worker. A worker whose parent was killed (SIGKILL leaves it no time to stop its pool)
+    would otherwise wait for work forever and hold the parent's output pipes open."""
+    import multiprocessing
+    import os
+    import threading
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        def end_with_parent():
+            from multiprocessing.connection import wait
+            wait([parent.sentinel])
+            os._exit(1)
+        threading.Thread(target=end_with_parent, daemon=True, name="end-with-parent").start()
+    if not ENABLED:
+        return
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return
+    threadpool_limits(limits=1, user_api="blas")

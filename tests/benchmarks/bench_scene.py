@@ -1,5 +1,6 @@
 """Benchmark: the default scene cold (an empty cache), idle and beside two busy background
-processes, interleaved, and warm (every stage from the cache).
+processes, with its stages side by side on two processes (the default) and on one,
+interleaved, and warm (every stage from the cache).
 
     python tests/benchmarks/bench_scene.py [--repeats 3] [--out reports/benchmarks]
 
@@ -23,6 +24,9 @@ from powderbreak.studies.timing import benchmark_arguments
 #: the landed code's figures (issue 12), idle and with two busy processes, and the targets
 PREVIOUS = {"idle": 21.0, "busy": 45.0}
 TARGETS = {"idle": 12.0, "busy": 20.0}
+#: the previous session's figures (one process, after the accuracy work)
+BEFORE = {"idle": 25.7, "busy": 40.2}
+JOBS = ("2", "1")
 
 
 def _spin(stop):
@@ -30,52 +34,56 @@ def _spin(stop):
         sum(range(10000))
 
 
-def _run(tmp: Path, tag: str, cache: Path | None = None) -> tuple[float, dict]:
+def _run(tmp: Path, tag: str, cache: Path | None = None, jobs="2") -> tuple[float, dict]:
     cache = cache or tmp / f"cache-{tag}"
     out = tmp / f"out-{tag}"
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "powderbreak", "run", "--out", str(out),
-                    "--cache-dir", str(cache), "--quiet"], check=True, capture_output=True)
+                    "--cache-dir", str(cache), "--quiet", "--jobs", jobs], check=True,
+                   capture_output=True)
     seconds = time.perf_counter() - t0
     return seconds, json.loads((out / "summary.json").read_text())
 
 
 def main(argv=None):
     args = benchmark_arguments(__doc__, argv)
-    times = {"idle": [], "busy": []}
+    times = {(load, jobs): [] for load in ("idle", "busy") for jobs in JOBS}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         for i in range(args.repeats):
-            for load in times:
+            for load, jobs in times:
                 stop = multiprocessing.Event()
                 spinners = [multiprocessing.Process(target=_spin, args=(stop,))
                             for _ in range(2 if load == "busy" else 0)]
                 for p in spinners:
                     p.start()
                 try:
-                    seconds, summary = _run(tmp, f"{load}{i}")
+                    seconds, summary = _run(tmp, f"{load}{jobs}-{i}", jobs=jobs)
                 finally:
                     stop.set()
                     for p in spinners:
                         p.join()
-                times[load].append(seconds)
-                if load == "idle":
+                times[load, jobs].append(seconds)
+                if (load, jobs) == ("idle", "1"):
                     last = summary
-                print(load, f"{seconds:.1f} s")
-        warm = [_run(tmp, "warm", tmp / "cache-idle0")[0] for _ in range(args.repeats)]
+                print(load, jobs, f"{seconds:.1f} s")
+        warm = [_run(tmp, "warm", tmp / "cache-idle2-0")[0] for _ in range(args.repeats)]
     stages = sorted(last["stages_run"], key=lambda s: -s["seconds"])
     lines = ["# The default scene, end to end", "",
              f"`powderbreak run` (infant_formula) in a fresh process, medians of {args.repeats} "
              "interleaved runs, an empty cache each time (cold); 'busy' beside two processes "
-             "that spin a core each.", "",
-             "| case | median (s) | runs (s) | target (s) | previously (s) |", "|---|---|---|---|---|"]
-    for load in times:
-        lines.append(f"| cold, {load} | {statistics.median(times[load]):.1f} | "
-                     + ", ".join(f"{t:.1f}" for t in times[load])
-                     + f" | {TARGETS[load]:g} | {PREVIOUS[load]:g} |")
+             "that spin a core each; `--jobs 2` (the default on two cores) runs the stages that "
+             "do not depend on each other side by side, with their figures.", "",
+             "| case | median (s) | runs (s) | target (s) | last session, one process (s) "
+             "| landed (s) |", "|---|---|---|---|---|---|"]
+    for load, jobs in times:
+        lines.append(f"| cold, {load}, --jobs {jobs} | {statistics.median(times[load, jobs]):.1f} "
+                     "| " + ", ".join(f"{t:.1f}" for t in times[load, jobs])
+                     + f" | {TARGETS[load]:g} | {BEFORE[load]:g} | {PREVIOUS[load]:g} |")
     lines.append(f"| warm (all from the cache) | {statistics.median(warm):.2f} | "
-                 + ", ".join(f"{t:.2f}" for t in warm) + " | – | – |")
-    lines += ["", "Where the last idle cold run spent its time (stages, then figures):", "",
+                 + ", ".join(f"{t:.2f}" for t in warm) + " | – | – | – |")
+    lines += ["", "Where the last idle cold run on one process spent its time (stages, then "
+              "figures):", "",
               "| stage | s |", "|---|---|"]
     lines += [f"| {s['name']} | {s['seconds']:.2f} |" for s in stages if s["seconds"] > 0.05]
     lines.append(f"| figures (render) | {last['figure_seconds']:.2f} |")

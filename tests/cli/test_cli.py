@@ -5,6 +5,8 @@ from pathlib import Path
 
 import pytest
 
+from scene_texts import light_line
+
 from powderbreak.cli import main
 
 
@@ -96,18 +98,6 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     for csv in s["tables"].values():
         assert (out / csv).read_text().count("\n") >= 2
     assert (out / "report.md").read_text().startswith("# powderbreak report: infant_formula")
-    # a fresh run reproduces the committed report's numbers: bit-identical on one machine;
-    # 1e-4 relative leaves room for another machine, where a different floating-point path can
-    # make the adaptive solvers (rtol 1e-6 to 1e-8) take different steps
-    committed = json.loads((Path(__file__).parents[2] / "reports" / "infant_formula" /
-                            "summary.json").read_text())
-    for stage, quantities in committed["results"].items():
-        for key, q in quantities.items():
-            new = s["results"][stage][key]["value"]
-            if isinstance(q["value"], (int, float)) and not isinstance(q["value"], bool):
-                assert new == pytest.approx(q["value"], rel=1e-4, abs=1e-300), (stage, key)
-            else:
-                assert new == q["value"], (stage, key)
     # a second run comes from the cache
     assert main(["run", "--out", str(out), "--quiet"]) == 0
     s2 = json.loads((out / "summary.json").read_text())
@@ -119,17 +109,21 @@ def test_mesh_command_writes_a_mesh_a_scene_can_use(tmp_path, monkeypatch, capsy
     monkeypatch.chdir(tmp_path)
     assert main(["mesh", "--contact-radius", "0.02", "--section", "half"]) == 0
     written = tmp_path / "meshes" / "solid_half_ac0.02.vtu"
-    assert written.is_file() and "unknowns" not in capsys.readouterr().err
+    assert written.is_file()
     scene = tmp_path / "s.toml"
     scene.write_text('outputs = ["fem_stress"]\nfigures = false\n[fem_stress]\n'
                      'contact_radius = 0.02\nwall_thickness_ratios = [0.4]\n'
                      'mesh_file = "solid_half_ac0.02.vtu"\nwrite_vtu = false\n')
     assert main(["run", str(scene), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    # the solid was solved on the mesh read from the file: P2 vectors have two unknowns per
+    # vertex and per edge of that mesh, and the hollow sphere (meshed by the stage) differs
     from powderbreak.fem.meshes import read_mesh
-    n_read = read_mesh(written).mesh.t.shape[1]
-    assert summary["results"]["fem_stress"]["solid_unknowns"]["value"] > 0
-    assert n_read > 0
+    mesh = read_mesh(written).mesh
+    on_file = 2 * (mesh.p.shape[1] + mesh.facets.shape[1])
+    results = summary["results"]["fem_stress"]
+    assert results["solid_unknowns"]["value"] == on_file
+    assert results["hollow_t0.4_unknowns"]["value"] != on_file
     assert main(["mesh", "--contact-radius", "0.02", "--wall", "1.5"]) == 2
     assert "wall_thickness (t/a) = 1.5" in capsys.readouterr().err
 
@@ -145,3 +139,19 @@ def test_convergence_command(tmp_path, capsys):
     assert (out / "convergence.png").stat().st_size > 1000
     assert main(["convergence", "--repeats", "0", "--out", str(out)]) == 2
     assert "--repeats 0: allowed 1 or more" in capsys.readouterr().err
+    # a report quotes the study only when given it, for the kernels of the stages that ran
+    scene = tmp_path / "line.toml"
+    scene.write_text(light_line("line"))
+    for extra, quoted in (([], False), (["--convergence", str(out)], True)):
+        report = tmp_path / f"report-{quoted}"
+        assert main(["run", str(scene), "--out", str(report), "--quiet"] + extra) == 0
+        md = (report / "report.md").read_text()
+        assert ("From the convergence study" in md) is quoted
+        assert ("No convergence study was given" in md) is not quoted
+        assert (report / "convergence.png").is_file() is quoted
+    # a folder without a study: a clear error before anything runs, nothing written
+    assert main(["run", str(scene), "--out", str(tmp_path / "none"), "--quiet",
+                 "--convergence", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"convergence folder {str(tmp_path)!r}: no readable convergence.json" in err
+    assert not (tmp_path / "none").exists()

@@ -104,16 +104,61 @@ def test_warm_run_reuses_figures_and_imports_no_matplotlib(tmp_path):
         import sys
         from powderbreak.scenes import parse_scene
         from powderbreak.pipeline import run_scene
-        run = run_scene(parse_scene({scene!r}), {str(tmp_path / 'out')!r}, progress=False)
+        jobs = int(sys.argv[1]) if sys.argv[1] != "auto" else "auto"
+        run = run_scene(parse_scene({scene!r}), {str(tmp_path / 'out')!r}, progress=False,
+                        jobs=jobs)
         print("CACHED", all(run.cached.values()), "MPL", "matplotlib" in sys.modules)
     """)
     env = {**__import__("os").environ, "POWDERBREAK_CACHE": str(tmp_path / "c")}
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
-            for _ in range(2)]
+    # the cold run in this process (so that it shows the check sees matplotlib), the warm
+    # one as a user runs it
+    runs = [subprocess.run([sys.executable, "-c", code, jobs], capture_output=True, text=True,
+                           env=env) for jobs in ("1", "auto")]
     assert [r.returncode for r in runs] == [0, 0], runs[0].stderr + runs[1].stderr
     assert "CACHED False MPL True" in runs[0].stdout
     assert "CACHED True MPL False" in runs[1].stdout
     assert len(list((tmp_path / "out").glob("*.png"))) == 5
+
+
+def test_stages_side_by_side_give_the_same_report(tmp_path):
+    """Two worker processes or one: the same results, notes, figures and files."""
+    from scene_texts import light_line
+    scene = parse_scene(light_line("parallel", figures=True))
+    runs = {jobs: run_scene(scene, tmp_path / f"out{jobs}", cache_dir=tmp_path / f"c{jobs}",
+                            progress=False, jobs=jobs) for jobs in (1, 2)}
+    assert runs[1].workers == 1 and runs[2].workers == 2
+    assert not any(runs[2].cached.values())
+    summaries = {j: json.loads((tmp_path / f"out{j}" / "summary.json").read_text()) for j in runs}
+    for part in ("results", "notes", "answers", "warnings", "figures", "files", "checks"):
+        assert summaries[1][part] == summaries[2][part], part
+    figures = {j: sorted(p.name for p in (tmp_path / f"out{j}").glob("*.png")) for j in runs}
+    assert figures[1] == figures[2] and figures[1]
+
+
+def _refusing_stage(ctx):
+    from powderbreak.errors import ParameterError
+    raise ParameterError("hertz stage refused its input")
+
+
+def test_a_stage_failing_in_a_worker_fails_the_run_with_its_own_error(tmp_path, monkeypatch):
+    """The error of a stage run on the pool reaches the caller as itself (type and message),
+    and no report is written."""
+    from scene_texts import light_line
+
+    from powderbreak.errors import ParameterError
+    monkeypatch.setitem(STAGES._items, "hertz",
+                        dataclasses.replace(STAGES["hertz"], run=_refusing_stage))
+    scene = parse_scene(light_line("failing"))
+    with pytest.raises(ParameterError, match="hertz stage refused its input"):
+        run_scene(scene, tmp_path / "out", cache_dir=tmp_path / "c", progress=False, jobs=2)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("jobs", [0, -1, 1.5, "two", True])
+def test_jobs_must_be_a_whole_number_or_auto(jobs):
+    from powderbreak.errors import ParameterError
+    with pytest.raises(ParameterError, match="jobs = .*: allowed a whole number ≥ 1 or 'auto'"):
+        run_scene(parse_scene(HERTZ_ONLY), write=False, jobs=jobs)
 
 
 def test_a_stage_reading_an_undeclared_parameter_group_fails_loudly():

@@ -324,8 +324,11 @@ def _bootstrap(campaign, trials, names, x0, replicates, jobs, executor, seed, ca
             xs.append(sol.x)
     else:
         from concurrent.futures import ProcessPoolExecutor
+
+        from .._threads import pool_worker_setup
         own = executor is None
-        pool = ProcessPoolExecutor(max_workers=jobs) if own else executor
+        pool = (ProcessPoolExecutor(max_workers=jobs, initializer=pool_worker_setup) if own
+                else executor)
         try:
             futures = [pool.submit(_bootstrap_replicate, (campaign, c, names, x0, cache_dir))
                        for c in draws]

@@ -9,7 +9,8 @@ DEFAULT_SCENE = "infant_formula"
 EXAMPLES = """\
   powderbreak run                      the default scene (infant_formula) into reports/
   powderbreak run plant_air_speed --out /tmp/plant
-  powderbreak run my_scene.toml --no-cache --quiet"""
+  powderbreak run my_scene.toml --no-cache --quiet
+  powderbreak run --convergence reports/convergence   quote the convergence study"""
 
 
 def add_parser(sub):
@@ -22,6 +23,25 @@ def add_parser(sub):
     p.add_argument("--cache-dir", metavar="DIR", help="stage cache folder "
                    "(default: $POWDERBREAK_CACHE or ~/.cache/powderbreak)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--convergence", metavar="DIR",
+                   help="a convergence study (powderbreak convergence --out DIR) for the report "
+                        "to quote beside the stages that ran")
+    p.add_argument("--jobs", type=_jobs, default="auto", metavar="N",
+                   help="worker processes for the stages that do not depend on each other "
+                        "(default auto: 2 on a machine with two cores or more)")
+
+
+def _jobs(text):
+    import argparse
+    if text == "auto":
+        return text
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"--jobs {text!r}: allowed a whole number ≥ 1 or auto")
+    return value
 
 
 def execute(args) -> int:
@@ -33,9 +53,10 @@ def execute(args) -> int:
     scene = load_scene(args.scene)
     check_output_folder(Path(args.out) if args.out else Path("reports") / scene.name)
     result = run_scene(scene, out_dir=args.out, use_cache=not args.no_cache,
-                       cache_dir=args.cache_dir, progress=not args.quiet)
+                       cache_dir=args.cache_dir, progress=not args.quiet, jobs=args.jobs,
+                       convergence=args.convergence)
     n_cached = sum(result.cached.values())
-    total = sum(result.seconds.values()) + result.figure_seconds + result.sweep_seconds
+    total = result.wall_seconds
     sweep = f", a sweep of {len(result.sweep.rows)} variants" if result.sweep is not None else ""
     print(f"{scene.name}: {len(result.plan.order)} stages ({n_cached} from cache){sweep} in "
           f"{total:.2f} s; report in {result.out_dir}/report.html")

@@ -142,8 +142,10 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     run on ``workers`` processes: "auto" takes two where the machine has two cores and this
     is not already a worker process (a sweep's), one otherwise (measured in
     reports/benchmarks/contact.md: 9.5 s on two workers against 13–14.5 s on one)."""
-    from concurrent.futures import ProcessPoolExecutor
     import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from .._threads import pool_worker_setup
     import os
     if workers == "auto":
         nested = multiprocessing.parent_process() is not None
@@ -153,7 +155,7 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     cases = [(i, t, j, q) for i, t in enumerate(walls) for j, q in enumerate(radius_ratios)]
     jobs = [(t, q, tuple(strengths), poisson, order, fields) for _, t, _, q in cases]
     if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_setup) as pool:
             curves_list = list(progress(pool.map(_curve, jobs), total=len(jobs),
                                         desc="correction table", unit="curve"))
     else:
@@ -210,14 +212,16 @@ def table_key(poisson, walls, strengths, criteria, order, radius_ratios=(1.0,)) 
 
 def correction_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
                      criteria=CRITERIA, order=2, cache_dir=None, progress=lambda it, **kw: it,
-                     use_cache=True, radius_ratios=(1.0,)) -> CorrectionTable:
-    """The table from the disk cache, or built and stored there."""
+                     use_cache=True, radius_ratios=(1.0,), workers="auto") -> CorrectionTable:
+    """The table from the disk cache, or built and stored there (on ``workers`` processes,
+    see :func:`build_table`)."""
     from ..cache import ResultCache
     cache = ResultCache(cache_dir, enabled=use_cache)
     key = table_key(poisson, walls, strengths, criteria, order, radius_ratios)
     table = cache.load("correction-table", key)
     if table is None:
-        table = build_table(poisson, walls, strengths, criteria, order, progress, radius_ratios)
+        table = build_table(poisson, walls, strengths, criteria, order, progress, radius_ratios,
+                            workers)
         cache.store("correction-table", key, table)
     return table
 

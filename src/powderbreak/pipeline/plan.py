@@ -74,6 +74,6 @@ def plan_outputs(outputs, stages, options=None) -> Plan:
 
 
 def plan_scene(scene) -> Plan:
-    """The plan of a :class:`~powderbreak.scenes.Scene`, with its stage options."""
-    from ..stages import STAGES
-    return plan_outputs(scene.outputs, STAGES, scene.options)
+    """The plan of a :class:`~powderbreak.scenes.Scene` over its stage registry, with its
+    stage options."""
+    return plan_outputs(scene.outputs, scene.stages, scene.options)

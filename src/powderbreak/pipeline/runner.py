@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
+import multiprocessing
 import time
 import warnings
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._threads import pool_worker_setup
+from ..errors import ParameterError
 from .cache import ResultCache, cache_key
 from .plan import Plan, plan_scene
 from .stage import StageContext, StageResult, parameters_for
@@ -27,6 +32,8 @@ class RunResult:
     sweep: object = None             # the scene's [sweep], run for its report
     sweep_checks: list = field(default_factory=list)
     sweep_seconds: float = 0.0
+    wall_seconds: float = 0.0       # the whole run, stages side by side counted once
+    workers: int = 1                # processes the stages ran on
 
 
 _PROGRESS = {"enabled": True}
@@ -76,54 +83,160 @@ def _run_stage(stage, ctx: StageContext) -> StageResult:
 
 def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = True,
               cache_dir: str | Path | None = None, progress: bool = True,
-              write: bool = True) -> RunResult:
+              write: bool = True, jobs="auto", convergence=None) -> RunResult:
     """Run ``scene`` and, when ``write``, write its report to ``out_dir``
     (default ``reports/<scene name>``) atomically.
 
     Stage results are cached under ``cache_dir`` (see
-    :func:`~powderbreak.cache.default_cache_dir`) unless ``use_cache`` is false.
+    :func:`~powderbreak.cache.default_cache_dir`) unless ``use_cache`` is false. Stages that
+    do not depend on each other run at once on ``jobs`` worker processes, each with its
+    figures ("auto": two on a machine with two or more cores, one inside a worker process of
+    a sweep or a fit, which already runs variants side by side); the results, the report and
+    the cache do not depend on ``jobs``. ``convergence`` is the folder of a convergence study
+    (``powderbreak convergence --out``) that the report quotes for the stages that ran.
     """
-    from ..stages import STAGES
+    start = time.perf_counter()
+    study = (None, None)
+    if write and convergence is not None:
+        from ..report.writer import read_convergence
+        study = read_convergence(convergence)         # before anything runs
     plan = plan_scene(scene)
-    cache = ResultCache(cache_dir, enabled=use_cache)
     bar = _progress_factory(progress)
-    run = RunResult(scene=scene, plan=plan)
-    available, contexts = {}, {}
     keys = stage_keys(scene)
-    radii = scene.sizes.radii()
-    for name in bar(plan.order, desc=f"{scene.name}", unit="stage", leave=True):
-        stage = STAGES[name]
-        needs = plan.requires[name]
-        ctx = StageContext(params=parameters_for(stage, scene.parameters),
-                           options=scene.options[name], radii=radii,
-                           inputs={r: available[r] for r in needs}, progress=bar,
-                           use_cache=use_cache, cache_dir=cache_dir)
-        key = keys[name]
-        t0 = time.perf_counter()
-        result = cache.load(name, key, expect=StageResult)
-        run.cached[name] = result is not None
-        if result is None:
-            result = _run_stage(stage, ctx)
-            cache.store(name, key, result)
-        run.seconds[name] = time.perf_counter() - t0
-        run.results[name], contexts[name] = result, ctx
-        available.update(result.outputs)
+    workers = stage_workers(jobs)
+    run = RunResult(scene=scene, plan=plan, workers=workers)
+    formats = scene.figure_formats if (write and scene.figures) else None
+    tasks = _StageTasks(scene, plan, keys, cache_dir, use_cache, formats, workers)
+    figures = {}
+    for name, outcome in bar(tasks.run(bar), total=len(plan.order),
+                             desc=f"{scene.name}", unit="stage", leave=True):
+        run.results[name], figures[name] = outcome.result, outcome.figures
+        run.cached[name], run.seconds[name] = outcome.cached, outcome.seconds
+        run.figure_seconds += outcome.figure_seconds
+    run.results = {name: run.results[name] for name in plan.order}
     if write and scene.raw.get("sweep", {}).get("vary"):
         _run_scene_sweep(run, cache_dir, use_cache, bar)
+    run.wall_seconds = time.perf_counter() - start
     if write:
         from ..report import write_report
         target = Path(out_dir) if out_dir is not None else Path("reports") / scene.name
-        figures = []
-        if scene.figures:
-            t0 = time.perf_counter()
-            for name in plan.order:
-                if STAGES[name].figures is not None:
-                    figures += [(name, fig) for fig in
-                                _figures(STAGES[name], run.results[name], contexts[name],
-                                         cache, keys[name], scene.figure_formats)]
-            run.figure_seconds = time.perf_counter() - t0
-        run.out_dir = write_report(run, target, figures)
+        ordered = [(name, fig) for name in plan.order for fig in figures[name]]
+        run.out_dir = write_report(run, target, ordered, study)
     return run
+
+
+def stage_workers(jobs="auto") -> int:
+    """Worker processes for a scene's stages: ``jobs`` ≥ 1, or "auto" (two where the
+    machine has two cores or more and this process is not itself a pool's worker)."""
+    import os
+    if jobs == "auto":
+        nested = multiprocessing.parent_process() is not None
+        return 1 if nested else min(2, os.cpu_count() or 1)
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ParameterError(f"jobs = {jobs!r}: allowed a whole number ≥ 1 or 'auto'")
+    return jobs
+
+
+def _quiet(it, **kw):
+    return it
+
+
+@dataclass(frozen=True)
+class _Outcome:
+    result: StageResult
+    figures: list
+    cached: bool
+    seconds: float
+    figure_seconds: float
+
+
+class _StageTasks:
+    """The planned stages as tasks: each one loads its result from the cache or runs, then
+    renders its figures (cached as well)."""
+
+    def __init__(self, scene, plan, keys, cache_dir, use_cache, formats, workers):
+        self.stages, self.scene, self.plan, self.keys = scene.stages, scene, plan, keys
+        self.cache_dir, self.use_cache, self.formats = cache_dir, use_cache, formats
+        self.workers = workers
+
+    def context(self, name, outputs, progress):
+        stage = self.stages[name]
+        return StageContext(params=parameters_for(stage, self.scene.parameters),
+                            options=self.scene.options[name], radii=self.scene.sizes.radii(),
+                            inputs={r: outputs[r] for r in self.plan.requires[name]},
+                            progress=progress, use_cache=self.use_cache,
+                            cache_dir=self.cache_dir,
+                            workers=self.workers if self.workers > 1 else "auto")
+
+    def run(self, progress):
+        """(stage name, outcome) for every planned stage, as each completes. Cached stages,
+        and a stage that is the only one to run at that moment, run in this process; the
+        others start on the process pool (created on first use) as soon as their inputs are
+        there, the longest first."""
+        outputs, waiting, running, pool = {}, list(self.plan.order), {}, None
+        before = set(multiprocessing.active_children())
+        try:
+            while waiting or running:
+                ready = [n for n in waiting if all(r in outputs for r in self.plan.requires[n])]
+                for name in sorted(ready, key=lambda n: -self.stages[n].cost):
+                    waiting.remove(name)
+                    ctx = self.context(name, outputs, progress)
+                    outcome = _stage_task(self.stages[name], ctx, self.keys[name], self.formats,
+                                          compute=self.workers == 1 or len(ready) == 1
+                                          and not running)
+                    if outcome is None:
+                        if pool is None:
+                            pool = ProcessPoolExecutor(max_workers=self.workers,
+                                                       initializer=pool_worker_setup)
+                        ctx = dataclasses.replace(ctx, progress=_quiet)
+                        running[pool.submit(_stage_task, self.stages[name], ctx,
+                                            self.keys[name], self.formats)] = name
+                        continue
+                    outputs.update(outcome.result.outputs)
+                    yield name, outcome
+                if running:
+                    done, _ = wait(running, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        name = running.pop(future)
+                        outcome = future.result()
+                        outputs.update(outcome.result.outputs)
+                        yield name, outcome
+        except BaseException:
+            # an error or Ctrl-C: stop the stages still running now, not when they finish
+            if pool is not None:
+                pool.shutdown(wait=False, cancel_futures=True)
+                for child in set(multiprocessing.active_children()) - before:
+                    child.terminate()
+            raise
+        if pool is not None:
+            pool.shutdown()
+
+
+def _stage_task(stage, ctx: StageContext, key, formats, compute=True) -> _Outcome | None:
+    """One stage, in this process or a worker: its result and its figures, each from the
+    cache or computed (and stored); ``None`` if one is not in the cache and ``compute`` is
+    false. A warm run thus imports no matplotlib."""
+    name = stage.name
+    cache = ResultCache(ctx.cache_dir, enabled=ctx.use_cache)
+    t0 = time.perf_counter()
+    result = cache.load(name, key, expect=StageResult)
+    wants_figures = formats is not None and stage.figures is not None
+    entry = f"{stage.name}-figures-{'-'.join(formats or ())}"
+    figures = cache.load(entry, key, expect=list) if wants_figures else []
+    if not compute and (result is None or figures is None):
+        return None
+    cached = result is not None
+    if result is None:
+        result = _run_stage(stage, ctx)
+        cache.store(name, key, result)
+    seconds = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    if figures is None:
+        from ..report.figures import render
+        figures = [RenderedFigure(spec.name, spec.caption, render(spec.figure, formats))
+                   for spec in stage.figures(result, ctx)]
+        cache.store(entry, key, figures)
+    return _Outcome(result, figures, cached, seconds, time.perf_counter() - t0)
 
 
 def _run_scene_sweep(run, cache_dir, use_cache, bar):
@@ -151,28 +264,13 @@ class RenderedFigure:
         return self.files["png"]
 
 
-def _figures(stage, result, ctx, cache, key, formats=("png",)) -> list[RenderedFigure]:
-    """The stage's figures, from the cache when the stage's inputs (and the formats asked
-    for) are unchanged, so a warm run imports no matplotlib."""
-    entry = f"{stage.name}-figures-{'-'.join(formats)}"
-    rendered = cache.load(entry, key, expect=list)
-    if rendered is not None:
-        return rendered
-    from ..report.figures import render
-    rendered = [RenderedFigure(spec.name, spec.caption, render(spec.figure, formats))
-                for spec in stage.figures(result, ctx)]
-    cache.store(entry, key, rendered)
-    return rendered
-
-
 def stage_keys(scene) -> dict:
     """The cache key of every planned stage, computed without running anything."""
-    from ..stages import STAGES
     keys, radii = {}, scene.sizes.radii()
     plan = plan_scene(scene)
     for name in plan.order:
-        stage = STAGES[name]
-        upstream = sorted({keys[p] for p in _providers(plan.requires[name], STAGES)})
+        stage = scene.stages[name]
+        upstream = sorted({keys[p] for p in _providers(plan.requires[name], scene.stages)})
         keys[name] = cache_key(stage, scene.parameters, scene.options[name], radii, upstream)
     return keys
 

@@ -167,8 +167,10 @@ class FigureSpec:
 @dataclass(frozen=True)
 class StageContext:
     """What a stage's ``run`` sees: the scene's parameters, its own options, the particle
-    radii of the scene (m), upstream outputs by name, a progress-bar factory, and the run's
-    cache settings (for stages that keep caches of their own, such as the correction table)."""
+    radii of the scene (m), upstream outputs by name, a progress-bar factory, the run's
+    cache settings (for stages that keep caches of their own, such as the correction table)
+    and the worker processes a stage may start for its own parallel work ("auto": its own
+    choice)."""
 
     params: Any
     options: Any
@@ -177,6 +179,7 @@ class StageContext:
     progress: Callable = field(default=lambda it, **kw: it)
     use_cache: bool = True
     cache_dir: Any = None
+    workers: Any = "auto"
 
 
 @dataclass(frozen=True)
@@ -207,6 +210,9 @@ class Stage:
     #: what ``sweep --output`` accepts, checked before a sweep runs; a run reporting a
     #: quantity outside them is an error
     quantities: tuple[str, ...] = ()
+    #: rough run time relative to a light stage, only for the order in which a parallel run
+    #: starts the stages that are ready (the longest first; results never depend on it)
+    cost: float = 1.0
 
     def reports(self, quantity: str) -> bool:
         """Whether ``quantity`` is one of the declared :attr:`quantities`."""

@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import __version__
 from .._files import exchange, pid_alive
+from ..errors import ParameterError
 from ..parameters import flatten
 from .document import (Bullets, FigureBlock, Heading, Links, Paragraph, TableBlock, to_html,
                        to_markdown)
@@ -216,6 +217,8 @@ def summary(run, figure_files, table_files) -> dict:
                         "cached": run.cached[n]} for n in run.plan.order],
         "stages_skipped": [{"name": n, "reason": why} for n, why in run.plan.skipped.items()],
         "figure_seconds": run.figure_seconds,
+        "wall_seconds": run.wall_seconds,
+        "workers": run.workers,
         "results": {n: {q: {"value": _jsonable(v.value), "unit": v.unit,
                             "description": v.description}
                         for q, v in run.results[n].quantities.items()}
@@ -271,13 +274,19 @@ def _sweep_blocks(run, files):
     return blocks
 
 
-def _convergence(target: Path):
-    """The convergence study next to the report folder (reports/convergence), if run."""
-    path = target.parent / "convergence" / "convergence.json"
+def read_convergence(folder):
+    """The convergence study in ``folder`` (what ``powderbreak convergence --out`` wrote):
+    (its data, the folder); a clear error when it is not there or not readable."""
+    folder = Path(folder)
+    path = folder / "convergence.json"
     try:
-        return json.loads(path.read_text(encoding="utf-8")), path.parent
-    except (OSError, ValueError):
-        return None, None
+        data = json.loads(path.read_text(encoding="utf-8"))
+        data["studies"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ParameterError(f"convergence folder {str(folder)!r}: no readable "
+                             f"convergence.json there ({type(exc).__name__}); run `powderbreak "
+                             f"convergence --out {folder}` first") from None
+    return data, folder
 
 
 def _convergence_blocks(run, convergence):
@@ -285,9 +294,9 @@ def _convergence_blocks(run, convergence):
     ran = set(run.plan.order)
     head = [Heading(2, "Error against run time")]
     if data is None:
-        return head + [Paragraph("No convergence study found next to this report; run "
-                                 "`powderbreak convergence` (writes reports/convergence/) and "
-                                 "then this scene again to include it.")]
+        return head + [Paragraph("No convergence study was given for this report: run "
+                                 "`powderbreak convergence --out DIR`, then this scene with "
+                                 "`--convergence DIR` to include it.")]
     rows = [(name, r["knob"], fmt(r["seconds"]), fmt(r["error"]))
             for name, study in data["studies"].items() if ran & set(study["stages"])
             for r in study["rows"]]
@@ -396,11 +405,12 @@ def _write_table(path: Path, table) -> None:
             w.writerow([csv_cell(x) for x in row])
 
 
-def write_report(run, target: Path, figures) -> Path:
+def write_report(run, target: Path, figures, convergence=(None, None)) -> Path:
     """Write summary.json, report.md, report.html, figures and tables to ``target``.
 
     ``figures`` is a list of (stage name, RenderedFigure), written in each of its formats;
-    report.html embeds the PNG figures, so it is complete on its own.
+    report.html embeds the PNG figures, so it is complete on its own. ``convergence`` is a
+    study read by :func:`read_convergence` (or none), quoted for the stages that ran.
     """
     target = Path(target)
     check_finite(run)
@@ -434,7 +444,6 @@ def write_report(run, target: Path, figures) -> Path:
                     sweep_files.append((out, names))
                     figure_files += names
             table_files["sweep"] = "sweep.csv"
-        convergence = _convergence(target)
         relevant = convergence[0] is not None and any(
             set(run.plan.order) & set(st["stages"]) for st in convergence[0]["studies"].values())
         if relevant and (convergence[1] / "convergence.png").is_file():

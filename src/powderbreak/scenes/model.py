@@ -81,6 +81,8 @@ class Scene:
     source: str = "<string>"
     raw: dict = field(default_factory=dict, hash=False, compare=False)   # the parsed TOML
     figure_formats: tuple[str, ...] = ("png",)   # PNG always, SVG/PDF beside it on request
+    #: the stage registry the scene was checked against, and that plans and runs it
+    stages: Any = field(default=None, hash=False, compare=False, repr=False)
 
 
 def _stages():
@@ -172,7 +174,7 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
             stages[stage].validate(options[stage], params, radii)
     scene = Scene(name=name, description=description, parameters=params, outputs=outputs,
                   figures=figures, sizes=sizes, options=options, overrides=overrides,
-                  source=source, raw=data, figure_formats=figure_formats)
+                  source=source, raw=data, figure_formats=figure_formats, stages=stages)
     sweep = data.get("sweep", {})
     if sweep.get("vary"):
         # the scene's own sweep: every variant a valid scene, every output one its plan reports

@@ -65,7 +65,7 @@ def run(ctx) -> StageResult:
     ratios = tuple(sorted(set(o.radius_ratios) | {1.0}))
     table = correction_table(mat.poisson_ratio, order=o.element_order, progress=ctx.progress,
                              cache_dir=ctx.cache_dir, use_cache=ctx.use_cache,
-                             radius_ratios=ratios)
+                             radius_ratios=ratios, workers=ctx.workers)
     e_star = float(hz.effective_modulus_from_pair(mat))
     s = mat.failure_stress / e_star          # σ_f of (5.8), as fracture_rate reads it
     wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
@@ -271,7 +271,7 @@ def validate(options, params, radii):
 
 
 STAGES.register("corrected_energy", Stage(
-    name="corrected_energy", heavy_imports=("skfem", "meshio"),
+    name="corrected_energy", heavy_imports=("skfem", "meshio"), cost=10.0,
     quantities=('strength_ratio', 'correction_pressure', 'correction_pressure_solid',
                 'correction_von_mises', 'correction_von_mises_solid', 'deviation_limit_t*'),
     reads=('material', 'structure'),

@@ -112,7 +112,7 @@ def figures(result, ctx):
 
 
 STAGES.register("stress_depth", Stage(
-    name="stress_depth", heavy_imports=("skfem", "meshio"),
+    name="stress_depth", heavy_imports=("skfem", "meshio"), cost=4.0,
     reads=('material', 'structure'),
     description="depth of the contact stress against the wall (report §5.2)",
     quantities=('contact_radius_at_failure', 'limit_t*', 'unknowns_largest'),

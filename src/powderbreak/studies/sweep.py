@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._threads import pool_worker_setup
 from ..errors import PowderbreakError, SceneError
 from ..scenes import scene_from_data
 
@@ -125,8 +126,7 @@ def output_names(scene) -> dict:
     """What ``--output`` accepts for ``scene``: stage → the quantity patterns it reports
     (``limit_t*``: one per wall thickness), for the stages in the scene's plan."""
     from ..pipeline import plan_scene
-    from ..stages import STAGES
-    return {name: STAGES[name].quantities for name in plan_scene(scene).order}
+    return {name: scene.stages[name].quantities for name in plan_scene(scene).order}
 
 
 def check_outputs(scene, outputs) -> None:
@@ -181,7 +181,8 @@ def run_sweep(scene, vary: dict, outputs, *, jobs=1, executor=None, cache_dir=No
     result = SweepResult(tuple(vary), outputs, shared_stages=tuple(sorted({n for n, _ in shared})))
     own = executor is None
     if own:
-        executor = ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+        executor = (ProcessPoolExecutor(max_workers=jobs, initializer=pool_worker_setup)
+                    if jobs > 1 else None)
     try:
         if executor is None:
             rows = [_run_variant(v.scene.raw, v.index, v.assignments, outputs, cache_dir,
