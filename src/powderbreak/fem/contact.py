@@ -47,6 +47,7 @@ from .._threads import blas_threads
 from .._validate import check_choice, check_positive, check_real
 from ..errors import ParameterError, ValidityWarning
 from .hertz_loading import HertzProblem
+from .linsolve import condensed_inverse
 from .meshes import SphereMesh, sphere_section
 
 
@@ -146,18 +147,37 @@ class ContactBody:
         """The whole outer surface (its heights, for fields read along it), built once."""
         return self.surface(np.inf, cover=True)
 
-    def compliance(self, surface: Surface, scale: float):
-        """X = K⁻¹ Eᵀ / (E R) on the free dofs for the surface dofs (one block solve) and the
-        surface compliance S = E X; ``scale`` converts to body 1's units (1/R)."""
+    def compliance(self, surface: Surface, scale: float) -> SurfaceCompliance:
+        """The surface compliance S = E K⁻¹ Eᵀ / (E R) for the surface dofs, from one factor
+        with them ordered last (:func:`~powderbreak.fem.linsolve.condensed_inverse`);
+        ``scale`` converts to body 1's units (1/R)."""
         p = self.problem
-        n = len(surface.dofs)
-        free_rows = np.searchsorted(p.free, surface.dofs)
-        rhs = np.zeros((len(p.free), n), order="F")    # SuperLU solves columns in place
-        rhs[free_rows, np.arange(n)] = 1.0
-        x = np.zeros((p.basis.N, n))
-        x[p.free] = p.free_solver()(rhs)
-        x *= scale / self.modulus
-        return x, x[surface.dofs]
+        rows = np.searchsorted(p.free, surface.dofs)
+        condensed = condensed_inverse(p.K[p.free][:, p.free], rows)
+        return SurfaceCompliance(condensed.block * (scale / self.modulus), p, rows,
+                                 scale / self.modulus, condensed.solve)
+
+
+@dataclass(frozen=True)
+class SurfaceCompliance:
+    """A body's surface compliance ``matrix`` (surface displacement per surface load), and the
+    factor behind it for the whole displacement field of a load (units of the matrix)."""
+
+    matrix: np.ndarray
+    problem: HertzProblem
+    rows: np.ndarray          # the surface dofs among the free ones
+    factor: float
+    solve: object
+
+    def displacement(self, forces) -> np.ndarray:
+        """Displacement dofs (own frame) under ``forces`` on the surface dofs; a block of
+        load cases (one per column) in one solve."""
+        forces = np.asarray(forces, float)
+        rhs = np.zeros((len(self.problem.free),) + forces.shape[1:])
+        rhs[self.rows] = forces
+        u = np.zeros((self.problem.basis.N,) + forces.shape[1:])
+        u[self.problem.free] = self.solve(rhs) * self.factor
+        return u
 
 
 def sphere_gap(r, radius):
@@ -207,16 +227,18 @@ class ContactProblem:
         b1 = self.body1
         self.surface1 = b1.surface(rc)
         self.r = self.surface1.radii
-        self.X1, self.S1 = b1.compliance(self.surface1, 1.0)
+        self.compliance1 = b1.compliance(self.surface1, 1.0)
+        self.S1 = self.compliance1.matrix
         self.h = 1.0 - self.surface1.heights                      # at the nodes (node-wise)
         self.S = self.S1.copy()
-        self.surface2 = self.X2 = self.S2 = self.T2 = None
+        self.surface2 = self.compliance2 = self.S2 = self.T2 = None
         if self.body2 is not None:
             R2 = self.body2.radius
             self.surface2 = self.body2.surface(rc / R2, cover=True)
             # body 2 is meshed in its own units (radius R2 a, modulus E2): a force (units
             # E1 a²) is f/(E2 R2²) there, and its displacement times R2 is in units of a
-            self.X2, self.S2 = self.body2.compliance(self.surface2, 1.0 / R2)
+            self.compliance2 = self.body2.compliance(self.surface2, 1.0 / R2)
+            self.S2 = self.compliance2.matrix
             self.T2 = self.surface2.matrix(self.r / R2)
             self.h = self.h + R2 * (1.0 - self.surface2.height(self.r / R2))
             self.S = self.S + self.T2 @ self.S2 @ self.T2.T
@@ -357,15 +379,26 @@ class ContactProblem:
 
     def displacement(self, state: ContactState, body=1) -> np.ndarray:
         """Displacement dofs of body 1 or 2 (own frame, units of a) at a load step."""
-        return -(self.X1 @ state.forces if body == 1 else self.X2 @ state.forces_2)
+        return self._displacements([state], body)[:, 0]
+
+    def _displacements(self, states, body):
+        compliance = self.compliance1 if body == 1 else self.compliance2
+        forces = np.column_stack([s.forces if body == 1 else s.forces_2 for s in states])
+        return -compliance.displacement(forces)
 
     def stress(self, state: ContactState, body=1):
         """Recovered stress (over E1) of a body at a load step, as an ElasticSolution."""
+        return self.stresses([state], body)[0]
+
+    def stresses(self, states, body=1) -> list:
+        """:meth:`stress` at several load steps, their displacements in one block solve and
+        their stresses in one projection."""
         from .hertz_loading import ElasticSolution
         b = self.body1 if body == 1 else self.body2
-        u = self.displacement(state, body)
-        return ElasticSolution(b.problem, state.contact_radius, u,
-                               b.modulus * b.problem.recover_stress(u), state.force)
+        u = self._displacements(states, body)
+        sigma = b.modulus * b.problem.recover_stresses(u)
+        return [ElasticSolution(b.problem, s.contact_radius, u[:, j], sigma[j], s.force)
+                for j, s in enumerate(states)]
 
 
 def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,

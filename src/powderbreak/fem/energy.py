@@ -83,34 +83,36 @@ def edge_tension(solution, contact_radius, body):
     return float(a / contact_radius**2 + b / contact_radius)
 
 
-def _field_maxima(problem, state, bodies=(1,)):
-    """Largest von Mises and principal tension over the given bodies at one load step (body 1
+def _field_maxima(problem, states, bodies=(1,)):
+    """Largest von Mises and principal tension over the given bodies at each load step (body 1
     by default: the particle whose failure is sought). The tension is the larger of the
     contact-edge value (:func:`edge_tension`) and the largest nodal σ1 away from the edge
-    zone (inner wall, interior)."""
-    vm, s1 = 0.0, -np.inf
+    zone (inner wall, interior). The steps' fields come from one block solve."""
+    vm, s1 = np.zeros(len(states)), np.full(len(states), -np.inf)
     for body in bodies:
-        sol = problem.stress(state, body)
         contact_body = problem.body1 if body == 1 else problem.body2
-        s = sol.nodal_field()
-        vm = max(vm, float(s.von_mises().max()))
-        x = sol.problem.scalar_basis.doflocs
-        away = np.hypot(x[0], x[1] - 1.0) > EDGE_WINDOW[0] * state.contact_radius
-        s1 = max(s1, float(s.principal()[away, 0].max()),
-                 edge_tension(sol, state.contact_radius, contact_body))
+        for k, (state, sol) in enumerate(zip(states, problem.stresses(states, body))):
+            s = sol.nodal_field()
+            vm[k] = max(vm[k], float(s.von_mises().max()))
+            x = sol.problem.scalar_basis.doflocs
+            away = np.hypot(x[0], x[1] - 1.0) > EDGE_WINDOW[0] * state.contact_radius
+            s1[k] = max(s1[k], float(s.principal()[away, 0].max()),
+                        edge_tension(sol, state.contact_radius, contact_body))
     return vm, s1
 
 
 def load_curve(problem, approaches, fields=True) -> LoadCurve:
-    """Solve the contact at each approach (ascending), warm-starting the active set."""
+    """Solve the contact at each approach (ascending), warm-starting the active set; then
+    the fields of all steps at once."""
     z = np.sort(np.asarray(approaches, float))
-    rows, active = [], None
+    states, active = [], None
     for zk in z:
         st = problem.solve(zk, active)
         active = st.active_set
-        vm, s1 = _field_maxima(problem, st) if fields else (np.nan, np.nan)
-        rows.append((st.force, st.contact_radius, st.peak_pressure, vm, s1, st.iterations))
-    f, ac, p0, vm, s1, it = map(np.array, zip(*rows))
+        states.append(st)
+    vm, s1 = _field_maxima(problem, states) if fields else (np.full(len(z), np.nan),) * 2
+    f, ac, p0, it = (np.array([getattr(s, k) for s in states])
+                     for k in ("force", "contact_radius", "peak_pressure", "iterations"))
     return LoadCurve(z, f, ac, p0, vm, s1, it)
 
 

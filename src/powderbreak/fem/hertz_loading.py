@@ -171,6 +171,22 @@ class HertzProblem:
         u = self._solve_free(f)
         return ElasticSolution(self, ac, u, self.recover_stress(u), load)
 
+    def recover_stresses(self, u):
+        """:meth:`recover_stress` of several load cases (the columns of ``u``) at once:
+        (cases, 4, scalar dofs). The displacement formulation builds the four stress
+        matrices G once and projects every case in one block solve."""
+        u = np.asarray(u, float)
+        if self.formulation != "displacement":
+            return np.array([self.recover_stress(col) for col in u.T])
+        from skfem import asm
+        if "M" not in self._cache:
+            self._cache["M"], _ = factorize(asm(forms.plane_mass, self.scalar_basis), "superlu")
+        if "G" not in self._cache:
+            self._cache["G"] = stress_matrices(self.basis, self.scalar_basis, self.lam, self.mu)
+        k = u.shape[1]
+        rhs = np.concatenate([g @ u for g in self._cache["G"]], axis=1)   # (dofs, 4 k)
+        return np.asarray(self._cache["M"](rhs)).reshape(-1, 4, k).transpose(2, 1, 0)
+
     def recover_stress(self, u):
         """L² projection (plane measure) of σ_r, σ_z, σ_θ, τ_rz onto the scalar basis.
 

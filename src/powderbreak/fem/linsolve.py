@@ -10,6 +10,7 @@ MMD_AT_PLUS_A, and, where installed, PARDISO (pypardiso) and CHOLMOD (scikit-spa
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -48,6 +49,73 @@ def pardiso(matrix):
     def solve(b):
         return solver.solve(a, np.asarray(b, dtype=float))
     return solve
+
+
+@dataclass(frozen=True)
+class CondensedInverse:
+    """The block C = (A⁻¹)[dofs][:, dofs] of an SPD matrix A, and b ↦ A⁻¹b from the same
+    factor (see :func:`condensed_inverse`)."""
+
+    block: np.ndarray
+    solve: Callable[[np.ndarray], np.ndarray]
+    method: str          # "schur": one factor with the dofs last; "columns": a block solve
+
+
+def condensed_inverse(matrix, dofs) -> CondensedInverse:
+    """C = (A⁻¹)[dofs][:, dofs] for an SPD matrix A and a few hundred ``dofs``.
+
+    Ordered last, the dofs form the trailing block of the factor: with P A Pᵀ = L U and the
+    dofs in the last m places, the trailing m × m blocks give the Schur complement
+    S = L₂₂ U₂₂ of the other unknowns, and C = S⁻¹. The other unknowns take SuperLU's own
+    minimum-degree ordering (from a factor of their block), so the fill stays close to an
+    unconstrained factor's; the columns of C then cost one factor and an m × m inverse instead
+    of m solves (the contact compliance: 0.4 s against 2.5 s on 36k unknowns and 205 dofs,
+    equal to 1e-15). Should SuperLU pivot off the diagonal (it does not on an SPD matrix), C
+    comes from m solves instead (``method`` says which).
+    """
+    a = sp.csc_matrix(matrix)
+    n = a.shape[0]
+    dofs = np.asarray(dofs, dtype=np.int64)
+    m = len(dofs)
+    others = np.setdiff1d(np.arange(n), dofs)
+    if m == 0 or len(others) == 0 or len(np.unique(dofs)) != m:
+        raise ValueError("dofs must be distinct and leave other unknowns")
+    ordering = splu(a[others][:, others], permc_spec="MMD_AT_PLUS_A",
+                    options={"SymmetricMode": True}).perm_c
+    order = np.concatenate([others[np.argsort(ordering)], dofs])
+    lu = splu(a[order][:, order], permc_spec="NATURAL", diag_pivot_thresh=0.0,
+              options={"SymmetricMode": True})
+
+    def solve(b):
+        b = np.asarray(b, float)
+        x = np.empty_like(b)
+        x[order] = lu.solve(np.asfortranarray(b[order]))
+        return x
+
+    if np.array_equal(lu.perm_r, np.arange(n)) and np.array_equal(lu.perm_c, np.arange(n)):
+        schur = _trailing_block(lu.L, m) @ _trailing_block(lu.U, m)
+        block = np.linalg.inv(schur)
+        method = "schur"
+    else:
+        rhs = np.zeros((n, m), order="F")
+        rhs[dofs, np.arange(m)] = 1.0
+        block = solve(rhs)[dofs]
+        method = "columns"
+    return CondensedInverse(0.5 * (block + block.T), solve, method)
+
+
+def _trailing_block(factor, m) -> np.ndarray:
+    """The trailing m × m block of a CSC triangular factor, dense (only its last m columns
+    are read)."""
+    f = sp.csc_matrix(factor)
+    n = f.shape[0]
+    start = f.indptr[n - m]
+    rows, values = f.indices[start:], f.data[start:]
+    cols = np.repeat(np.arange(m), np.diff(f.indptr[n - m:]))
+    keep = rows >= n - m
+    out = np.zeros((m, m))
+    out[rows[keep] - (n - m), cols[keep]] = values[keep]
+    return out
 
 
 def available_solvers() -> tuple[str, ...]:
