@@ -8,7 +8,7 @@ average over a residence time T,
 
 over samples s of the relative speed with durations τ_ijs: the trajectories of both sizes
 from the same entry points at finite Stokes number (:func:`trajectory_relative_speeds`), or
-one sample, the terminal drift |ξ̇_i − ξ̇_j| of (4.14) for the whole T
+one sample, the terminal drift \|ξ̇_i − ξ̇_j\| of (4.14) for the whole T
 (:func:`terminal_drift_relative_speeds`), its small-St limit. With impact parameter b and
 s = (b/(a_i + a_j))² uniform on [0, 1] the energy released is ½ m*_ij w² (1 − s); particle i
 receives the share f_ij (the report's mass-proportional split (6.1)–(6.2) or another rule).
@@ -234,7 +234,7 @@ class RelativeSpeeds:
 
 
 def terminal_drift_relative_speeds(drift, residence_time) -> RelativeSpeeds:
-    """One sample: |ξ̇_i − ξ̇_j| (4.14) for the whole residence time (the small-St limit)."""
+    r"""One sample: \|ξ̇_i − ξ̇_j\| (4.14) for the whole residence time (the small-St limit)."""
     v = np.asarray(drift, float)
     T = check_positive("residence_time", residence_time)
     w = np.abs(v[:, None] - v[None, :])[..., None]

@@ -8,7 +8,7 @@ Models (a registry):
 
 * ``linear`` (the default): the linear packing model of Yu, Zou & Standish, Ind. Eng. Chem.
   Res. 35 (1996) 3730 (after Westman 1936; Yu & Standish 1991). Sizes d_1 > d_2 > …,
-  volume fractions X, monosized specific volumes V_i = 1/φ0,i:
+  volume fractions X, monosized specific volumes V_i = 1/φ0,i::
 
       V = max_i V_i^T,   V_i^T = Σ_{j<i} [V_j − (V_j − 1) g(d_i/d_j)] X_j + V_i X_i
                                  + Σ_{j>i} V_j [1 − f(d_j/d_i)] X_j,

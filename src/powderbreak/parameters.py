@@ -265,6 +265,8 @@ class ConveyingLine:
 class ConveyingConditions:
     """How the line is run.
 
+    Attributes
+    ----------
     air_speed : mean air speed W̄ (m/s) > 0.
     particle_speed : the solids speed v0 (m/s) > 0 when fixed (the report's Table 3 states
         one); ``None`` computes it per size from the particle momentum equation along the

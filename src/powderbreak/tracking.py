@@ -21,8 +21,8 @@ the quadrature error is estimated from the embedded coarse rule).
 At the wall the normal velocity v_n reverses with the normal restitution e_n (constant,
 Table 3's e by default, or Thornton's elastic–perfectly-plastic e(V), J. Appl. Mech. 64
 (1997) 383), and the tangential velocity loses a Coulomb impulse min(μ_w(1 + e_n)v_n,
-(2/7)|v_t|) (sliding, or rolling from the 2/7 limit of a sphere) or keeps e_t v_t. A contact
-slower than ``slide_ratio`` |v| is sustained contact: the particle slides on the wall, its
+(2/7)\|v_t\|) (sliding, or rolling from the 2/7 limit of a sphere) or keeps e_t v_t. A contact
+slower than ``slide_ratio`` \|v\| is sustained contact: the particle slides on the wall, its
 normal velocity is removed and sliding friction μ_w v_n applied, which is the classical bend
 loss v = v0 e^{−μ_w θ} of a particle sliding round the outer wall without drag.
 
@@ -86,14 +86,24 @@ TANGENTIAL_MODELS = ("friction", "restitution")
 
 @dataclass(frozen=True)
 class Rebound:
-    """How a particle leaves the wall.
+    r"""How a particle leaves the wall.
 
-    normal : 'constant' (e_n = ``restitution``) or 'thornton' (needs ``yield_velocity``).
-    restitution : e_n (–) in [0, 1] of the constant model; Table 3: 0.2.
-    tangential : 'friction' (Coulomb, coefficient ``friction``) or 'restitution' (v_t → e_t v_t).
-    friction : μ_w (–) ≥ 0.   tangential_restitution : e_t (–) in [0, 1].
-    yield_velocity : V_y (m/s) per particle radius (array) or one value, for 'thornton'.
-    slide_ratio : contacts with v_n below this fraction of |v| are sustained (sliding) (–).
+    Attributes
+    ----------
+    normal : str
+        'constant' (e_n = ``restitution``) or 'thornton' (needs ``yield_velocity``).
+    restitution : float
+        e_n (–) in [0, 1] of the constant model; Table 3: 0.2.
+    tangential : str
+        'friction' (Coulomb, coefficient ``friction``) or 'restitution' (v_t → e_t v_t).
+    friction : float
+        μ_w (–) ≥ 0.
+    tangential_restitution : float
+        e_t (–) in [0, 1].
+    yield_velocity : float or array_like or None
+        V_y (m/s) per particle radius (array) or one value, for 'thornton'.
+    slide_ratio : float
+        Contacts with v_n below this fraction of \|v\| are sustained (sliding) (–).
     """
 
     normal: str = "constant"
@@ -172,7 +182,7 @@ class BendGas:
 
     @property
     def max_speed(self) -> float:
-        """An upper bound of |u| (m/s): U_c plus the peak of the secondary cells."""
+        r"""An upper bound of \|u\| (m/s): U_c plus the peak of the secondary cells."""
         return float(self.centreline_speed + SECONDARY_PEAK * self.secondary_speed)
 
     def axial_profile(self, rho):
@@ -287,21 +297,48 @@ def _trapezoid(level):
 
 @dataclass(frozen=True)
 class BendImpacts:
-    """What :func:`track_bend` found, per particle size i and entry point p (SI units).
+    r"""What :func:`track_bend` found, per particle size i and entry point p (SI units).
 
-    impacts : dict of arrays, one entry per wall impact: 'size', 'entry' (indices), 'order'
-        (1 for the first impact of that particle), 'normal_speed', 'tangential_speed' (m/s,
-        before the impact), 'angle' (rad, between the velocity and the wall), 'bend_angle'
-        (rad, where the hit is), 'time' (s after entry).
-    first_contact_time : (n, P) time of the first wall contact (s), inf if none.
-    exit_time, exit_speed, exit_axial_speed : (n, P) at the bend exit (s, m/s).
-    sample_times : (K,) times (s) of the cross-sectional velocity samples.
-    cross_velocity : (n, P, K, 2) velocity across the pipe (m/s): outward in the bend plane and
-        along the binormal, while the particle is in suspension (before its first contact).
-    suspended : (n, P, K) bool, the sample is before the first contact and in the bend.
-    weights, coarse_weights : (P,) entry weights (fine rule, embedded coarse rule).
-    entry_speed : (n,) (m/s).  speed_bound : max(entry speed, gas speed bound) per size (m/s).
-    steps : integration steps taken.  stokes_number : (n,) τ_p v_in / R_b with Stokes drag.
+    Attributes
+    ----------
+    radii : ndarray
+        (n,) particle radii (m).
+    bend : BendGeometry
+        The bend the particles went through.
+    impacts : dict of ndarray
+        One entry per wall impact: 'size', 'entry' (indices), 'order' (1 for the first impact
+        of that particle), 'normal_speed', 'tangential_speed' (m/s, before the impact), 'angle'
+        (rad, between the velocity and the wall), 'bend_angle' (rad, where the hit is), 'time'
+        (s after entry).
+    first_contact_time : ndarray
+        (n, P) time of the first wall contact (s), inf if none.
+    exit_time : ndarray
+        (n, P) time at the bend exit (s).
+    exit_speed : ndarray
+        (n, P) speed at the bend exit (m/s).
+    exit_axial_speed : ndarray
+        (n, P) axial speed at the bend exit (m/s).
+    sample_times : ndarray
+        (K,) times (s) of the cross-sectional velocity samples.
+    cross_velocity : ndarray
+        (n, P, K, 2) velocity across the pipe (m/s): outward in the bend plane and along the
+        binormal, while the particle is in suspension (before its first contact).
+    suspended : ndarray
+        (n, P, K) bool, the sample is before the first contact and in the bend.
+    weights : ndarray
+        (P,) entry weights of the fine rule (–).
+    coarse_weights : ndarray
+        (P,) entry weights of the embedded coarse rule (–).
+    entry_speed : ndarray
+        (n,) entry speed (m/s).
+    speed_bound : ndarray
+        (n,) max(entry speed, gas speed bound) per size (m/s).
+    steps : int
+        Integration steps taken.
+    stokes_number : ndarray
+        (n,) τ_p v_in / R_b with Stokes drag (–).
+    max_speed : ndarray
+        (n, P) largest \|v\| met (m/s).
     """
 
     radii: np.ndarray
@@ -360,7 +397,7 @@ class BendImpacts:
         return 1.0 - self.per_entry(self.survival(probability), weights)
 
     def quadrature_error(self, values):
-        """|fine − coarse| entry average of (n, P) values, per size: the stated error."""
+        r"""\|fine − coarse\| entry average of (n, P) values, per size: the stated error."""
         return np.abs(self.per_entry(values) - self.per_entry(values, self.coarse_weights))
 
     def mean_first_contact_time(self):

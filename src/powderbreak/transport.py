@@ -6,17 +6,17 @@ Re_p < 800), Re_p = 2aρ_g|v − ẋ|/μ.
 
 Drift in a bend (report §4). In the Frenet frame x = q(s) + ξn + ηb of a planar centreline
 (n towards the inside of the bend), nondimensional with (4.4) and Γ = γ/ε (4.7), the full
-equations are (4.10–4.11, typo in (4.11) corrected: γ/a², not γ/σ²)
+equations are (4.10–4.11, typo in (4.11) corrected: γ/a², not γ/σ²)::
 
     s̈(1 − εξκ) − εṡ(2ξ̇κ + ξκ'ṡ) = (γ/(εa²)) [g(r) − ṡ(1 − εξκ)]
     κ(1 − εξκ)ṡ² + εξ̈ = −(γ/a²) ξ̇
 
-whose leading order (4.12) is ṡ = g(r), ξ̇ = −(a²κ/γ)ṡ²; dimensionally (4.14)
+whose leading order (4.12) is ṡ = g(r), ξ̇ = −(a²κ/γ)ṡ²; dimensionally (4.14)::
 
     ξ̇(a, r) = −τ_p(a) κ v0² g(r)²      (negative: towards the outer wall).
 
 Wall impacts (report §3). The boundary-layer toy problem (3.3–3.5) with R = 1 − εz,
-ε = X_bl/R0, t = εΓ̃τ, Γ̃ = 6πμaR0/(mV0), Υ = ε⁻¹Γ̃⁻² = (τ_p V0)²/(R0 X_bl):
+ε = X_bl/R0, t = εΓ̃τ, Γ̃ = 6πμaR0/(mV0), Υ = ε⁻¹Γ̃⁻² = (τ_p V0)²/(R0 X_bl)::
 
     dz/dτ = −(1 − εz)Ω² − Υ d²z/dτ²
     Υ((1 − εz) dΩ/dτ − 2εΩ dz/dτ) = ĝ(z) − (1 − εz)Ω
@@ -47,13 +47,35 @@ DRAG_LAWS: Registry = Registry("drag law")
 
 @DRAG_LAWS.register("stokes")
 def stokes_drag_factor(reynolds):
-    """f = 1: linear Stokes drag (3.1), valid for Re_p ≲ 1."""
+    """f = 1: linear Stokes drag (3.1), valid for Re_p ≲ 1.
+
+    Parameters
+    ----------
+    reynolds : float or array_like
+        Particle Reynolds number Re_p (–).
+
+    Returns
+    -------
+    ndarray
+        Drag correction f (–), ones in the shape of ``reynolds``.
+    """
     return np.ones_like(np.asarray(reynolds, float))
 
 
 @DRAG_LAWS.register("schiller_naumann")
 def schiller_naumann_drag_factor(reynolds):
-    """f = 1 + 0.15 Re_p^0.687 (Schiller & Naumann 1933), valid for Re_p < 800."""
+    """f = 1 + 0.15 Re_p^0.687 (Schiller & Naumann 1933), valid for Re_p < 800.
+
+    Parameters
+    ----------
+    reynolds : float or array_like
+        Particle Reynolds number Re_p (–).
+
+    Returns
+    -------
+    float or ndarray
+        Drag correction f (–), the drag over the Stokes drag.
+    """
     return 1.0 + 0.15 * np.asarray(reynolds, float) ** 0.687
 
 
@@ -62,13 +84,45 @@ STOKES_REYNOLDS_LIMIT = 1.0
 
 
 def relaxation_time(radius, density, viscosity):
-    """Stokes relaxation time τ_p = m/(6πμa) = 2ρ_p a²/(9μ) (s)."""
+    """Stokes relaxation time τ_p = m/(6πμa) = 2ρ_p a²/(9μ) (s).
+
+    Parameters
+    ----------
+    radius : float or array_like
+        Particle radius a (m), > 0.
+    density : float
+        Particle density ρ_p (kg/m³).
+    viscosity : float
+        Gas viscosity μ (Pa s).
+
+    Returns
+    -------
+    float or ndarray
+        Relaxation time τ_p (s), in the shape of ``radius``.
+    """
     a = positive_array("radius", radius)
     return 2.0 * density * a**2 / (9.0 * viscosity)
 
 
 def particle_reynolds(radius, slip_speed, gas_density, gas_viscosity):
-    """Re_p = 2aρ_g|v − ẋ|/μ (–) of a particle of radius a (m) at slip speed (m/s)."""
+    """Re_p = 2aρ_g|v − ẋ|/μ (–) of a particle of radius a (m) at slip speed (m/s).
+
+    Parameters
+    ----------
+    radius : float or array_like
+        Particle radius a (m).
+    slip_speed : float or array_like
+        Speed of the gas relative to the particle, v − ẋ (m/s); its sign is ignored.
+    gas_density : float
+        Gas density ρ_g (kg/m³).
+    gas_viscosity : float
+        Gas viscosity μ (Pa s).
+
+    Returns
+    -------
+    float or ndarray
+        Particle Reynolds number Re_p (–).
+    """
     return 2.0 * np.asarray(radius, float) * gas_density * np.abs(slip_speed) / gas_viscosity
 
 
@@ -91,23 +145,43 @@ def _profile(profile, exponent):
 def drift_velocity(radius, density, gas_viscosity, curvature, particle_speed,
                    radial_position=0.0, profile="turbulent", exponent=7.0,
                    drag="stokes", gas_density=1.2):
-    """Leading-order drift velocity ξ̇ (m/s) towards the outer wall of a bend, (4.12)/(4.14).
+    r"""Leading-order drift velocity ξ̇ (m/s) towards the outer wall of a bend, (4.12)/(4.14).
 
     ξ̇(a, r) = −τ_p(a) κ v0² g(r)² / f(Re_p), where f is the drag correction evaluated at the
-    radial slip |ξ̇| itself (f = 1 for Stokes drag, which gives (4.14) exactly).
+    radial slip \|ξ̇\| itself (f = 1 for Stokes drag, which gives (4.14) exactly).
 
     Parameters
     ----------
-    radius : particle radii a (m), any shape.   density : particle density ρ_p (kg/m³).
-    gas_viscosity : μ (Pa s).   curvature : centreline curvature κ (1/m), 0 in a straight run.
-    particle_speed : axial speed scale v0 (m/s).   radial_position : r/σ where g is evaluated.
-    profile, exponent : velocity profile name ('laminar', 'turbulent') and power-law n.
-    drag : 'stokes' or 'schiller_naumann'.   gas_density : ρ_g (kg/m³), for Re_p.
+    radius : float or array_like
+        Particle radii a (m), any shape.
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas_viscosity : float
+        Gas viscosity μ (Pa s).
+    curvature : float
+        Centreline curvature κ (1/m), 0 in a straight run.
+    particle_speed : float
+        Axial speed scale v0 (m/s).
+    radial_position : float, optional
+        r/σ (–) where the profile g is evaluated; 0 is the centreline.
+    profile : str, optional
+        Velocity profile name, 'laminar' or 'turbulent'.
+    exponent : float, optional
+        Power-law exponent n (–) of the turbulent profile.
+    drag : str, optional
+        'stokes' or 'schiller_naumann'.
+    gas_density : float, optional
+        Gas density ρ_g (kg/m³), for Re_p.
 
     Returns
     -------
-    ξ̇ (m/s), same shape as ``radius``; negative means outward. Warns
-    :class:`~powderbreak.errors.StokesRangeWarning` where Stokes drag is used at Re_p > 1.
+    float or ndarray
+        Drift velocity ξ̇ (m/s), in the shape of ``radius``; negative means outward.
+
+    Warns
+    -----
+    StokesRangeWarning
+        Where Stokes drag is used at Re_p > 1 (:class:`~powderbreak.errors.StokesRangeWarning`).
     """
     check_choice("drag", drag, DRAG_LAWS.names())
     check_real("curvature", curvature, lower=0.0, lower_open=False)
@@ -135,19 +209,74 @@ def bounded_drift(drift, particle_speed, curvature_radius, pipe_radius):
     """The drift (m/s, negative outward) capped at the speed a particle moving straight at v0
     from the centreline can have towards the outer wall, v0 (1 − (L/(L + σ))²)^{1/2}
     (docs/model.md §9). (4.14) grows as τ_p without bound; it holds for St ≪ 1, where the cap is
-    never reached."""
+    never reached.
+
+    Parameters
+    ----------
+    drift : float or array_like
+        Drift velocity (m/s), negative outward, e.g. from :func:`drift_velocity`.
+    particle_speed : float
+        Axial particle speed v0 (m/s).
+    curvature_radius : float
+        Centreline radius of curvature L (m).
+    pipe_radius : float
+        Pipe radius σ (m).
+
+    Returns
+    -------
+    ndarray
+        The capped drift (m/s), negative outward.
+    """
     cap = particle_speed * ballistic_normal_speed(curvature_radius, pipe_radius)
     return np.maximum(np.asarray(drift, float), -cap)
 
 
 def gamma_parameter(typical_radius, density, gas_viscosity, curvature, particle_speed):
-    """Γ = 9μ/(2 a0² v0 κ0 ρ_p) (4.7) (–), the drag rate in bend-time units: Γ = 1/St(a0)."""
+    """Γ = 9μ/(2 a0² v0 κ0 ρ_p) (4.7) (–), the drag rate in bend-time units: Γ = 1/St(a0).
+
+    Parameters
+    ----------
+    typical_radius : float or array_like
+        Typical particle radius a0 (m), > 0.
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas_viscosity : float
+        Gas viscosity μ (Pa s).
+    curvature : float
+        Centreline curvature κ0 (1/m).
+    particle_speed : float
+        Axial speed scale v0 (m/s).
+
+    Returns
+    -------
+    float or ndarray
+        Γ (–).
+    """
     a0 = positive_array("typical_radius", typical_radius)
     return 9.0 * gas_viscosity / (2.0 * a0**2 * particle_speed * curvature * density)
 
 
 def stokes_number(radius, density, gas_viscosity, curvature, particle_speed):
-    """St = τ_p κ v0 (–): relaxation time over the bend time; (4.12) needs St ≪ 1."""
+    """St = τ_p κ v0 (–): relaxation time over the bend time; (4.12) needs St ≪ 1.
+
+    Parameters
+    ----------
+    radius : float or array_like
+        Particle radius a (m).
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas_viscosity : float
+        Gas viscosity μ (Pa s).
+    curvature : float
+        Centreline curvature κ (1/m).
+    particle_speed : float
+        Axial speed scale v0 (m/s).
+
+    Returns
+    -------
+    float or ndarray
+        Stokes number St (–), in the shape of ``radius``.
+    """
     return relaxation_time(radius, density, gas_viscosity) * curvature * particle_speed
 
 
@@ -157,11 +286,32 @@ def stokes_number(radius, density, gas_viscosity, curvature, particle_speed):
 class BendTrajectory:
     """Result of :func:`solve_bend_transport` (SI units).
 
-    t (s), s (m, arclength of the centreline point), xi (m, towards the inside of the bend),
-    s_dot, xi_dot (m/s); xi_leading (m): the leading-order (4.12) trajectory at the same
-    times; hit_wall: the particle touched the outer wall before leaving the bend; method, nfev,
-    njev: solver used and its work; stokes_number: τ_p κ v0; max_particle_reynolds: the
-    largest Re_p met along the path.
+    Attributes
+    ----------
+    t : ndarray
+        Output times (s).
+    s : ndarray
+        Arclength of the centreline point (m).
+    xi : ndarray
+        Position across the pipe ξ (m), towards the inside of the bend.
+    s_dot : ndarray
+        Speed along the centreline (m/s).
+    xi_dot : ndarray
+        Speed across the pipe (m/s).
+    xi_leading : ndarray
+        The leading-order (4.12) trajectory ξ at the same times (m).
+    hit_wall : bool
+        The particle touched the outer wall before leaving the bend.
+    method : str
+        The ``solve_ivp`` method used.
+    nfev : int
+        Right-hand-side evaluations.
+    njev : int
+        Jacobian evaluations.
+    stokes_number : float
+        τ_p κ v0 (–).
+    max_particle_reynolds : float
+        The largest Re_p met along the path (–).
     """
 
     t: np.ndarray
@@ -184,7 +334,7 @@ class BendTrajectory:
 
     @property
     def leading_order_error(self) -> float:
-        """|ξ − ξ_lead| at the end over the leading-order displacement (–)."""
+        r"""\|ξ − ξ_lead\| at the end over the leading-order displacement (–)."""
         disp = self.xi_leading[-1] - self.xi_leading[0]
         return float(abs(self.xi[-1] - self.xi_leading[-1]) / abs(disp))
 
@@ -195,7 +345,18 @@ ODE_METHODS = ("auto", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
 
 def auto_method(stiffness_ratio: float) -> str:
-    """Radau (implicit) when the problem is stiff, DOP853 (explicit) otherwise."""
+    """Radau (implicit) when the problem is stiff, DOP853 (explicit) otherwise.
+
+    Parameters
+    ----------
+    stiffness_ratio : float
+        Drag rate times bend time (–); above :data:`STIFF_RATIO` the problem is stiff.
+
+    Returns
+    -------
+    str
+        A ``solve_ivp`` method name.
+    """
     return "Radau" if stiffness_ratio > STIFF_RATIO else "DOP853"
 
 
@@ -210,12 +371,45 @@ def solve_bend_transport(radius, density, gas_viscosity, pipe_radius, curvature_
 
     Parameters
     ----------
-    radius (m), density (kg/m³), gas_viscosity (Pa s): the particle and gas.
-    pipe_radius σ (m), curvature_radius L (m), angle (rad): the bend.
-    particle_speed v0 (m/s): centreline gas speed scale.
-    start_position, binormal_position: ξ0/σ and η/σ at entry (–).
-    method : a ``solve_ivp`` method or "auto" (Radau when τ_p κ v0 is small, i.e. stiff).
-    rtol, atol : tolerances of the nondimensional solve.
+    radius : float
+        Particle radius a (m).
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas_viscosity : float
+        Gas viscosity μ (Pa s).
+    pipe_radius : float
+        Pipe radius σ (m).
+    curvature_radius : float
+        Centreline radius of curvature L (m).
+    angle : float
+        Bend angle (rad).
+    particle_speed : float
+        Centreline gas speed scale v0 (m/s).
+    start_position : float, optional
+        ξ0/σ at entry (–), in (−1, 1).
+    binormal_position : float, optional
+        η/σ at entry (–), in (−1, 1).
+    profile : str, optional
+        Axial velocity profile, 'laminar' or 'turbulent'.
+    exponent : float, optional
+        Power-law exponent n (–) of the turbulent profile.
+    drag : str, optional
+        'stokes' or 'schiller_naumann'.
+    gas_density : float, optional
+        Gas density ρ_g (kg/m³), for Re_p.
+    method : str, optional
+        A ``solve_ivp`` method or "auto" (Radau when τ_p κ v0 is small, i.e. stiff).
+    rtol : float, optional
+        Relative tolerance of the nondimensional solve (–).
+    atol : float, optional
+        Absolute tolerance of the nondimensional solve (–).
+    n_output : int, optional
+        Number of output times.
+
+    Returns
+    -------
+    BendTrajectory
+        The trajectory in SI units.
     """
     a = float(positive_array("radius", radius))
     check_choice("method", method, ODE_METHODS)
@@ -275,13 +469,25 @@ def solve_bend_transport(radius, density, gas_viscosity, pipe_radius, curvature_
 
 def leading_order_departure(stokes_number, angle):
     """Predicted relative departure of the full model (4.10–4.11) from the leading order (4.12)
-    at the exit of a bend of ``angle`` (rad), to first order in St = τ_p κ v0:
+    at the exit of a bend of ``angle`` (rad), to first order in St = τ_p κ v0::
 
         |ξ − ξ_lead| / |ξ_lead − ξ0| = St (1/θ + θ/2) + O(St²).
 
     The 1/θ part is the entry lag (the particle enters with no radial velocity and needs a
     time τ_p to reach its drift speed); the θ/2 part is the metric factor 1/(1 − εξκ) of the
     centrifugal term as the particle moves outward, which (4.12) drops.
+
+    Parameters
+    ----------
+    stokes_number : float or array_like
+        St = τ_p κ v0 (–).
+    angle : float
+        Bend angle θ (rad).
+
+    Returns
+    -------
+    float or ndarray
+        The relative departure (–).
     """
     return np.asarray(stokes_number, float) * (1.0 / angle + 0.5 * angle)
 
@@ -297,7 +503,24 @@ def _leading_order_xi(t, xi0, eta, k, eps, g):
 # --- the wall-impact toy problem (3.3–3.7) ------------------------------------------------------
 
 def upsilon(relaxation_time_, speed_scale, curvature_scale, boundary_layer):
-    """Υ = (τ_p V0)²/(R0 X_bl) (–), report §3: inertia against the boundary-layer crossing."""
+    """Υ = (τ_p V0)²/(R0 X_bl) (–), report §3: inertia against the boundary-layer crossing.
+
+    Parameters
+    ----------
+    relaxation_time_ : float or array_like
+        Particle relaxation time τ_p (s).
+    speed_scale : float
+        Speed scale V0 (m/s).
+    curvature_scale : float
+        Radius of curvature scale R0 (m).
+    boundary_layer : float
+        Boundary-layer thickness X_bl (m).
+
+    Returns
+    -------
+    float or ndarray
+        Υ (–).
+    """
     return (np.asarray(relaxation_time_, float) * speed_scale) ** 2 / (curvature_scale * boundary_layer)
 
 
@@ -306,7 +529,17 @@ IMPACT_CASES = ("axial", "secondary")
 
 @dataclass(frozen=True)
 class ImpactScales:
-    """R0 (m), V0 (m/s), X_bl (m) of case (i) 'axial' or (ii) 'secondary' (report §3)."""
+    """R0 (m), V0 (m/s), X_bl (m) of case (i) 'axial' or (ii) 'secondary' (report §3).
+
+    Attributes
+    ----------
+    curvature_scale : float
+        Radius of curvature scale R0 (m).
+    speed_scale : float
+        Speed scale V0 (m/s).
+    boundary_layer : float
+        Boundary-layer thickness X_bl (m).
+    """
 
     curvature_scale: float
     speed_scale: float
@@ -320,7 +553,26 @@ class ImpactScales:
 
 def impact_scales(case, dean, pipe_radius, curvature_radius, kinematic_viscosity) -> ImpactScales:
     """Scales of case (i) R0 = L, V0 = De^{2/3}(ν_k/σ)(L/2σ)^{1/2}, or case (ii) R0 = σ,
-    V0 = De^{2/3}ν_k/σ; both with X_bl = σ De^{-1/3} (report §3)."""
+    V0 = De^{2/3}ν_k/σ; both with X_bl = σ De^{-1/3} (report §3).
+
+    Parameters
+    ----------
+    case : str
+        'axial' (case (i), flow round the bend) or 'secondary' (case (ii), the Dean cells).
+    dean : float
+        Dean number De (–).
+    pipe_radius : float
+        Pipe radius σ (m).
+    curvature_radius : float
+        Centreline radius of curvature L (m).
+    kinematic_viscosity : float
+        Gas kinematic viscosity ν_k (m²/s).
+
+    Returns
+    -------
+    ImpactScales
+        R0 (m), V0 (m/s) and X_bl (m).
+    """
     check_choice("case", case, IMPACT_CASES)
     v_sec = dean ** (2 / 3) * kinematic_viscosity / pipe_radius
     x_bl = pipe_radius * dean ** (-1 / 3)
@@ -332,7 +584,32 @@ def impact_scales(case, dean, pipe_radius, curvature_radius, kinematic_viscosity
 
 def upsilon_from_dean(radius, density, gas_viscosity, kinematic_viscosity, dean, pipe_radius,
                       curvature_radius, case="axial"):
-    """Υ (–) per particle radius (m) for case (i) (3.6) or (ii) (3.7)."""
+    """Υ (–) per particle radius (m) for case (i) (3.6) or (ii) (3.7).
+
+    Parameters
+    ----------
+    radius : float or array_like
+        Particle radius a (m).
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas_viscosity : float
+        Gas viscosity μ (Pa s).
+    kinematic_viscosity : float
+        Gas kinematic viscosity ν_k (m²/s).
+    dean : float
+        Dean number De (–).
+    pipe_radius : float
+        Pipe radius σ (m).
+    curvature_radius : float
+        Centreline radius of curvature L (m).
+    case : str, optional
+        'axial' or 'secondary' (:func:`impact_scales`).
+
+    Returns
+    -------
+    float or ndarray
+        Υ (–), in the shape of ``radius``.
+    """
     sc = impact_scales(case, dean, pipe_radius, curvature_radius, kinematic_viscosity)
     return upsilon(relaxation_time(radius, density, gas_viscosity), sc.speed_scale,
                    sc.curvature_scale, sc.boundary_layer)
@@ -348,9 +625,20 @@ BOUNDARY_LAYER_PROFILES.register("linear", lambda z: np.minimum(z, 1.0))
 class WallImpact:
     """Result of :func:`solve_wall_impact`.
 
-    hit: the particle reached the wall within the horizon; normal_speed: its normal speed
-    there in units of V0 (zero without a hit); tau, theta: time and angle at the end; method,
-    nfev: the solver and its work.
+    Attributes
+    ----------
+    hit : bool
+        The particle reached the wall within the horizon.
+    normal_speed : float
+        Its normal speed there (nondimensional, units of V0); zero without a hit.
+    tau : float
+        Time τ at the end (nondimensional, t = εΓ̃τ).
+    theta : float
+        Bend angle at the end (rad).
+    method : str
+        The ``solve_ivp`` method used.
+    nfev : int
+        Right-hand-side evaluations.
     """
 
     hit: bool
@@ -367,6 +655,22 @@ def quasi_steady_impact_speed(upsilon_, epsilon, contact_depth, profile="tanh"):
 
     This is the local centrifugal drift where the particle's surface meets the wall; it is the
     Υ → 0 limit of the computed impact speed of a particle of finite size (error O(Υ)).
+
+    Parameters
+    ----------
+    upsilon_ : float or array_like
+        Υ (–).
+    epsilon : float
+        ε = X_bl/R0 (–).
+    contact_depth : float or array_like
+        z_c, the particle radius over X_bl (–).
+    profile : str, optional
+        Boundary-layer profile ĝ: 'tanh', 'exponential' or 'linear'.
+
+    Returns
+    -------
+    float or ndarray
+        Normal impact speed (nondimensional, units of V0).
     """
     g = BOUNDARY_LAYER_PROFILES[profile](np.asarray(contact_depth, float))
     return np.sqrt(epsilon * np.asarray(upsilon_, float)) * g**2 / (1 - epsilon * contact_depth)
@@ -387,6 +691,24 @@ def impact_speed_estimate(upsilon_, epsilon, contact_depth=0.0, profile="tanh",
     the particle, and a particle moving straight at V0 from the centreline of a bend of radius
     R0 and pipe radius σ hits at most at V0 (1 − (R0/(R0 + σ))²)^{1/2} (docs/model.md §9); the drift
     estimate grows without bound as τ_p grows (it is a small-Stokes result).
+
+    Parameters
+    ----------
+    upsilon_ : float or array_like
+        Υ (–).
+    epsilon : float
+        ε = X_bl/R0 (–).
+    contact_depth : float, optional
+        z_c, the particle radius over X_bl (–); 0 for a point particle.
+    profile : str, optional
+        Boundary-layer profile ĝ: 'tanh', 'exponential' or 'linear'.
+    ballistic_bound : float, optional
+        Cap on the estimate (nondimensional, units of V0).
+
+    Returns
+    -------
+    float or ndarray
+        Normal impact speed (nondimensional, units of V0).
     """
     ups = np.asarray(upsilon_, float)
     small = np.sqrt(epsilon) * ups**2.5 + quasi_steady_impact_speed(ups, epsilon, contact_depth,
@@ -397,7 +719,22 @@ def impact_speed_estimate(upsilon_, epsilon, contact_depth=0.0, profile="tanh",
 def ballistic_normal_speed(curvature_radius, pipe_radius, start_offset=0.0):
     """Normal speed over the particle speed of a straight (drag-free) flight from radius
     R_b + start_offset to the outer wall R_b + σ of a bend: (1 − (r0/R_o)²)^{1/2} (docs/model.md §9,
-    exact in the symmetry plane)."""
+    exact in the symmetry plane).
+
+    Parameters
+    ----------
+    curvature_radius : float
+        Centreline radius of curvature R_b (m).
+    pipe_radius : float
+        Pipe radius σ (m).
+    start_offset : float or array_like, optional
+        Start position outward of the centreline (m).
+
+    Returns
+    -------
+    float or ndarray
+        Normal impact speed over the particle speed (–).
+    """
     r0 = curvature_radius + np.asarray(start_offset, float)
     return np.sqrt(1.0 - (r0 / (curvature_radius + pipe_radius)) ** 2)
 
@@ -405,14 +742,41 @@ def ballistic_normal_speed(curvature_radius, pipe_radius, start_offset=0.0):
 def solve_wall_impact(upsilon_, epsilon, theta_max=np.inf, *, profile="tanh", start_depth=3.0,
                       contact_depth=0.0, method="auto", rtol=1e-8, atol=1e-12,
                       tau_max=None) -> WallImpact:
-    """Integrate the boundary-layer problem (3.3–3.5) from depth z0 until the wall is hit.
+    r"""Integrate the boundary-layer problem (3.3–3.5) from depth z0 until the wall is hit.
 
     The particle starts at z0 = ``start_depth`` (wall distance over X_bl) moving with the flow,
     Ω0 = ĝ(z0)/(1 − εz0), on the slow manifold dz/dτ = −(1 − εz0)Ω0². It stops at the wall
     (z = ``contact_depth``, the particle radius over X_bl), at θ = ``theta_max`` (the end of the
-    bend) or at τ = ``tau_max``. ``method="auto"`` takes Radau for Υ < 1 (stiff, slow approach to the wall).
+    bend) or at τ = ``tau_max``. ``method="auto"`` takes Radau for Υ < 1 (stiff, slow approach to
+    the wall).
 
-    Returns the normal impact speed in units of V0: |dR/dt| = ε^{1/2} Υ^{1/2} |dz/dτ|.
+    Parameters
+    ----------
+    upsilon_ : float
+        Υ (–), > 0.
+    epsilon : float
+        ε = X_bl/R0 (–), in (0, 1).
+    theta_max : float, optional
+        Bend angle at which to stop (rad); inf: no limit.
+    profile : str, optional
+        Boundary-layer profile ĝ: 'tanh', 'exponential' or 'linear'.
+    start_depth : float, optional
+        z0, the start distance from the wall (nondimensional, units of X_bl).
+    contact_depth : float, optional
+        The particle radius (nondimensional, units of X_bl), in [0, start_depth).
+    method : str, optional
+        A ``solve_ivp`` method or "auto".
+    rtol : float, optional
+        Relative tolerance (–).
+    atol : float, optional
+        Absolute tolerance (–).
+    tau_max : float, optional
+        Time horizon τ (nondimensional); default 1e4 (1 + Υ).
+
+    Returns
+    -------
+    WallImpact
+        Its normal impact speed is in units of V0: \|dR/dt\| = ε^{1/2} Υ^{1/2} \|dz/dτ\|.
     """
     ups = check_positive("upsilon", upsilon_)
     eps = check_real("epsilon", epsilon, lower=0.0, upper=1.0)

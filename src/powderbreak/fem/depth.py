@@ -1,7 +1,7 @@
 r"""The depth check of report §5.2, done for spheres and for hollow particles.
 
 For a solid sphere and hollow spheres of wall t/a, each under the Hertz pressure at several
-a_c/t: the depth below the contact at which von Mises, |σ_z| and |σ1| fall below 10 % and 1 %
+a_c/t: the depth below the contact at which von Mises, \|σ_z\| and \|σ1\| fall below 10 % and 1 %
 of p0, its ratio to t, the largest difference between the hollow and the solid field in the
 contact zone, and the largest tension and where it sits. The report's claim — hollow particles
 may be treated as solid because the stress field is shallow — holds while the hollow field
@@ -28,11 +28,21 @@ THRESHOLDS = (0.1, 0.01)
 
 @dataclass(frozen=True)
 class DepthCase:
-    """One (wall, load) case; lengths over a, stresses over p0.
+    r"""One (wall, load) case; lengths over a, stresses over p0.
 
-    depths[measure][threshold]: depth below the pole where |measure| falls below threshold
-    (inf: not within the wall); difference: max |σ_hollow − σ_solid| in the contact zone
-    (0 for the solid sphere itself); tension: the largest σ1 and its place.
+    Attributes
+    ----------
+    wall_thickness : float or None
+        t/a (–); ``None`` for the solid sphere.
+    contact_radius : float
+        a_c/a (–).
+    depths : dict
+        ``depths[measure][threshold]``: depth below the pole (over a) where \|measure\| falls
+        below threshold (inf: not within the wall).
+    difference : float
+        max \|σ_hollow − σ_solid\| in the contact zone (over p0); 0 for the solid sphere itself.
+    tension : Tension
+        The largest σ1 (over p0) and its place.
     """
 
     wall_thickness: float | None

@@ -10,7 +10,7 @@ field
 
     h*(x) = min(h_max, h_wall, min over a_c of [max(a_c, min(d, k a_c))/n + g · max(0, d − k a_c)])
 
-with d = |x − P|: a uniform zone of size a_c/n within a_c of the pole, then elements of size
+with d = \|x − P\|: a uniform zone of size a_c/n within a_c of the pole, then elements of size
 d/n (n elements per local length) out to k a_c, the zone where stresses are reported (k = 3),
 then growth with slope g (a neighbour size ratio of about 1 + g). Refining n therefore refines
 the whole zone out to k a_c, and the field there converges with n (with a fixed growth from

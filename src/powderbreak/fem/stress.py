@@ -12,7 +12,7 @@ MEASURES = ("von_mises", "sigma_z", "max_principal")
 
 
 def measure(stress: AxisymmetricStress, name: str) -> np.ndarray:
-    """|measure| of a stress field: von Mises, |σ_z| or |σ1| (over p0)."""
+    r"""\|measure\| of a stress field: von Mises, \|σ_z\| or \|σ1\| (over p0)."""
     if name == "von_mises":
         return stress.von_mises()
     if name == "sigma_z":

@@ -1,0 +1,60 @@
+"""Sphinx configuration of the powderbreak documentation.
+
+Build (warnings are errors; no network is needed)::
+
+    python -m sphinx -W --keep-going -b html docs docs/_build/html
+
+``tests/test_docs.py`` runs this build in the test suite.
+"""
+
+import os
+import sys
+
+# Document the source tree next to this file, not an installed copy of the package.
+sys.path.insert(0, os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "src")))
+
+project = "powderbreak"
+author = "powderbreak developers"
+copyright = "powderbreak developers"  # noqa: A001 (Sphinx's name)
+from powderbreak import __version__ as release  # noqa: E402
+
+version = release
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+    "myst_parser",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+root_doc = "index"
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store"]
+language = "en"
+
+# autodoc: members in source order, type hints stay in the signatures.
+autodoc_default_options = {"members": True, "member-order": "bysource"}
+autodoc_typehints = "signature"
+autoclass_content = "class"
+
+# numpydoc: no autosummary tables of class members (autodoc lists them), no xrefs of the
+# free-text types ("float or array_like").
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+
+# MyST: the README's and model.md's Markdown as written; headings get anchors down to ###.
+myst_heading_anchors = 3
+myst_enable_extensions = []
+
+html_theme = "alabaster"
+html_title = f"powderbreak {release}"
+html_static_path = []
+html_show_sourcelink = False
+
+
+def setup(app):
+    # The README's size-distribution example is a ```csv block; Pygments has no CSV lexer,
+    # so it is shown as plain text instead of warning.
+    from pygments.lexers.special import TextLexer
+    app.add_lexer("csv", TextLexer)
