@@ -36,15 +36,39 @@ def plane_strain_modulus(young_modulus, poisson_ratio):
 
     Parameters
     ----------
-    young_modulus : Young's modulus E (Pa).
-    poisson_ratio : Poisson's ratio ν (–).
+    young_modulus : float or array_like
+        Young's modulus E (Pa).
+    poisson_ratio : float or array_like
+        Poisson's ratio ν (–).
+
+    Returns
+    -------
+    float or ndarray
+        Plane-strain modulus E' (Pa).
     """
     return np.asarray(young_modulus, float) / (1.0 - np.asarray(poisson_ratio, float) ** 2)
 
 
 def effective_modulus(young_1, poisson_1, young_2=None, poisson_2=None):
     """E* (Pa) from 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2 (5.3); the second body defaults to the
-    first. Moduli in Pa, Poisson's ratios dimensionless."""
+    first. Moduli in Pa, Poisson's ratios dimensionless.
+
+    Parameters
+    ----------
+    young_1 : float or array_like
+        Young's modulus E1 of body 1 (Pa).
+    poisson_1 : float or array_like
+        Poisson's ratio ν1 of body 1 (–).
+    young_2 : float or array_like, optional
+        Young's modulus E2 of body 2 (Pa); defaults to ``young_1``.
+    poisson_2 : float or array_like, optional
+        Poisson's ratio ν2 of body 2 (–); defaults to ``poisson_1``.
+
+    Returns
+    -------
+    float or ndarray
+        Effective modulus E* (Pa).
+    """
     young_2 = young_1 if young_2 is None else young_2
     poisson_2 = poisson_1 if poisson_2 is None else poisson_2
     return 1.0 / (1.0 / plane_strain_modulus(young_1, poisson_1)
@@ -54,25 +78,77 @@ def effective_modulus(young_1, poisson_1, young_2=None, poisson_2=None):
 def effective_modulus_from_pair(body_1, body_2=None):
     """E* (Pa) of two bodies (a :class:`~powderbreak.parameters.Material`, whose contact
     modulus counts, or a :class:`~powderbreak.parameters.Wall`); the second defaults to the
-    first: 1/E* = 1/E'_1 + 1/E'_2 with E' the plane-strain modulus E/(1 − ν²) (5.3)."""
+    first: 1/E* = 1/E'_1 + 1/E'_2 with E' the plane-strain modulus E/(1 − ν²) (5.3).
+
+    Parameters
+    ----------
+    body_1 : Material or Wall
+        Body 1; its ``plane_strain_modulus`` (Pa) counts.
+    body_2 : Material or Wall, optional
+        Body 2; defaults to ``body_1``.
+
+    Returns
+    -------
+    float
+        Effective modulus E* (Pa).
+    """
     body_2 = body_1 if body_2 is None else body_2
     return 1.0 / (1.0 / body_1.plane_strain_modulus + 1.0 / body_2.plane_strain_modulus)
 
 
 def effective_radius(radius_1, radius_2=np.inf):
-    """a* (m) from 1/a* = 1/a1 + 1/a2; ``radius_2 = inf`` is a sphere on a plane."""
+    """a* (m) from 1/a* = 1/a1 + 1/a2; ``radius_2 = inf`` is a sphere on a plane.
+
+    Parameters
+    ----------
+    radius_1 : float or array_like
+        Radius a1 (m), > 0.
+    radius_2 : float or array_like, optional
+        Radius a2 (m), > 0; ``inf`` (the default) for a plane.
+
+    Returns
+    -------
+    float or ndarray
+        Effective radius a* (m), broadcast over the two radii.
+    """
     r1 = positive_array("radius_1", radius_1)
     r2 = positive_array("radius_2", radius_2, allow_inf=True)
     return 1.0 / (1.0 / r1 + 1.0 / r2)
 
 
 def sphere_mass(radius, density):
-    """m = (4/3)π a³ ρ (kg) of a sphere of envelope density ρ (kg/m³)."""
+    """m = (4/3)π a³ ρ (kg) of a sphere of envelope density ρ (kg/m³).
+
+    Parameters
+    ----------
+    radius : float or array_like
+        Sphere radius a (m).
+    density : float or array_like
+        Envelope density ρ (kg/m³).
+
+    Returns
+    -------
+    float or ndarray
+        Mass m (kg).
+    """
     return 4.0 / 3.0 * np.pi * np.asarray(radius, float) ** 3 * density
 
 
 def reduced_mass(mass_1, mass_2):
-    """m* = m1 m2/(m1 + m2) = 1/(1/m1 + 1/m2) (kg); m2 = inf (a wall) gives m1."""
+    """m* = m1 m2/(m1 + m2) = 1/(1/m1 + 1/m2) (kg); m2 = inf (a wall) gives m1.
+
+    Parameters
+    ----------
+    mass_1 : float or array_like
+        Mass m1 (kg).
+    mass_2 : float or array_like
+        Mass m2 (kg); ``inf`` for a wall.
+
+    Returns
+    -------
+    float or ndarray
+        Reduced mass m* (kg).
+    """
     m1, m2 = np.asarray(mass_1, float), np.asarray(mass_2, float)
     return 1.0 / (1.0 / m1 + 1.0 / m2)
 
@@ -80,44 +156,160 @@ def reduced_mass(mass_1, mass_2):
 # --- Hertz relations ---------------------------------------------------------------------------
 
 def contact_force(approach, eff_radius, eff_modulus):
-    """P (N) at mutual approach z (m): P = (4/3) E* a*^{1/2} z^{3/2} (5.3)."""
+    """P (N) at mutual approach z (m): P = (4/3) E* a*^{1/2} z^{3/2} (5.3).
+
+    Parameters
+    ----------
+    approach : float or array_like
+        Mutual approach z (m).
+    eff_radius : float or array_like
+        Effective radius a* (m).
+    eff_modulus : float
+        Effective modulus E* (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Contact force P (N).
+    """
     z = np.asarray(approach, float)
     return 4.0 / 3.0 * eff_modulus * np.sqrt(eff_radius) * z**1.5
 
 
 def contact_radius(force, eff_radius, eff_modulus):
-    """a_c (m) = (3 P a*/(4 E*))^{1/3} (5.4)."""
+    """a_c (m) = (3 P a*/(4 E*))^{1/3} (5.4).
+
+    Parameters
+    ----------
+    force : float or array_like
+        Contact force P (N).
+    eff_radius : float or array_like
+        Effective radius a* (m).
+    eff_modulus : float
+        Effective modulus E* (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Contact radius a_c (m).
+    """
     return np.cbrt(3.0 * np.asarray(force, float) * eff_radius / (4.0 * eff_modulus))
 
 
 def approach_from_contact_radius(a_c, eff_radius):
-    """z = a_c²/a* (m) (5.4)."""
+    """z = a_c²/a* (m) (5.4).
+
+    Parameters
+    ----------
+    a_c : float or array_like
+        Contact radius a_c (m).
+    eff_radius : float or array_like
+        Effective radius a* (m).
+
+    Returns
+    -------
+    float or ndarray
+        Mutual approach z (m).
+    """
     return np.asarray(a_c, float) ** 2 / eff_radius
 
 
 def peak_pressure(force, a_c):
-    """p0 = 3P/(2π a_c²) (Pa) (5.2)."""
+    """p0 = 3P/(2π a_c²) (Pa) (5.2).
+
+    Parameters
+    ----------
+    force : float or array_like
+        Contact force P (N).
+    a_c : float or array_like
+        Contact radius a_c (m).
+
+    Returns
+    -------
+    float or ndarray
+        Peak pressure p0 (Pa).
+    """
     return 3.0 * np.asarray(force, float) / (2.0 * np.pi * np.asarray(a_c, float) ** 2)
 
 
 def hertz_pressure(r, a_c, p0):
-    """p(r) = p0 (1 − (r/a_c)²)^{1/2} for r < a_c, zero outside (5.1, corrected)."""
+    """p(r) = p0 (1 − (r/a_c)²)^{1/2} for r < a_c, zero outside (5.1, corrected).
+
+    Parameters
+    ----------
+    r : float or array_like
+        Distance from the centre of the contact (m).
+    a_c : float
+        Contact radius a_c (m).
+    p0 : float
+        Peak pressure p0 (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Contact pressure p (Pa), in the shape of ``r``.
+    """
     x = np.asarray(r, float) / a_c
     return p0 * np.sqrt(np.clip(1.0 - x * x, 0.0, None))
 
 
 def failure_approach(eff_radius, eff_modulus, failure_stress):
-    """z_f (m) at which p0 reaches σ_f: z_f = a* (πσ_f/(2E*))² (5.7, corrected)."""
+    """z_f (m) at which p0 reaches σ_f: z_f = a* (πσ_f/(2E*))² (5.7, corrected).
+
+    Parameters
+    ----------
+    eff_radius : float or array_like
+        Effective radius a* (m).
+    eff_modulus : float
+        Effective modulus E* (Pa).
+    failure_stress : float
+        Failure stress σ_f (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Failure approach z_f (m).
+    """
     return eff_radius * (np.pi * failure_stress / (2.0 * eff_modulus)) ** 2
 
 
 def compression_work(approach, eff_radius, eff_modulus):
-    """∫0^z P dz' = (8/15) E* a*^{1/2} z^{5/2} (J) (5.6, corrected)."""
+    """∫0^z P dz' = (8/15) E* a*^{1/2} z^{5/2} (J) (5.6, corrected).
+
+    Parameters
+    ----------
+    approach : float or array_like
+        Mutual approach z (m).
+    eff_radius : float or array_like
+        Effective radius a* (m).
+    eff_modulus : float
+        Effective modulus E* (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Work of compression (J).
+    """
     return 8.0 / 15.0 * eff_modulus * np.sqrt(eff_radius) * np.asarray(approach, float) ** 2.5
 
 
 def critical_energy_from_effective(eff_radius, eff_modulus, failure_stress):
-    """E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴ (J) (5.8)."""
+    """E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴ (J) (5.8).
+
+    Parameters
+    ----------
+    eff_radius : float or array_like
+        Effective radius a* (m).
+    eff_modulus : float
+        Effective modulus E* (Pa).
+    failure_stress : float
+        Failure stress σ_f (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Critical energy E_r (J).
+    """
     return np.pi**5 / 60.0 * np.asarray(eff_radius, float) ** 3 * failure_stress**5 / eff_modulus**4
 
 
@@ -143,7 +335,26 @@ def _provider(method):
 
 
 def failure_contact_ratio(radius_1, radius_2, body_1, body_2=None, stress=None):
-    """a_c/a_1 (–) when p0 reaches the failure stress: π σ_f a*/(2 E* a_1) (5.4), (5.7)."""
+    """a_c/a_1 (–) when p0 reaches the failure stress: π σ_f a*/(2 E* a_1) (5.4), (5.7).
+
+    Parameters
+    ----------
+    radius_1 : float or array_like
+        Radius of particle 1 (m).
+    radius_2 : float or array_like
+        Radius of body 2 (m); ``inf`` for a flat wall.
+    body_1 : Material
+        Particle 1; its ``failure_stress`` (Pa) unless ``stress`` is given.
+    body_2 : Material or Wall, optional
+        Body 2; defaults to ``body_1``.
+    stress : float, optional
+        Failure stress σ_f (Pa) replacing ``body_1.failure_stress``.
+
+    Returns
+    -------
+    float or ndarray
+        Contact radius at failure over the radius of particle 1 (–).
+    """
     body_2 = body_1 if body_2 is None else body_2
     stress = body_1.failure_stress if stress is None else stress
     a_star = effective_radius(radius_1, radius_2)
@@ -159,29 +370,46 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
 
     Parameters
     ----------
-    radius_1, radius_2 : particle radii (m), broadcastable arrays; ``radius_2 = inf`` for a
-        flat wall.
-    material_1 : material of particle 1; its failure stress σ_f
-        (:attr:`~powderbreak.parameters.Material.failure_stress`) breaks it.
-    material_2 : the second body, a Material or a :class:`~powderbreak.parameters.Wall`
-        (the pipe wall: its own modulus, docs/model.md §9); defaults to ``material_1``.
-    structure : :class:`~powderbreak.parameters.ParticleStructure` of particle 1 (solid when
-        ``None``); used by ``method="fem"``.
-    method : "hertz" — E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴ (5.8), vectorised and symmetric in the
-        radii; "fem" — E_r times the finite-element correction C(t/a, σ_f/E*, criterion, a/α).
+    radius_1 : float or array_like
+        Radius of particle 1 (m), broadcastable with ``radius_2``.
+    radius_2 : float or array_like
+        Radius of body 2 (m); ``inf`` for a flat wall.
+    material_1 : Material
+        Material of particle 1; its failure stress σ_f
+        (:attr:`~powderbreak.parameters.Material.failure_stress`, Pa) breaks it.
+    material_2 : Material or Wall, optional
+        The second body, a Material or a :class:`~powderbreak.parameters.Wall` (the pipe wall:
+        its own modulus, docs/model.md §9); defaults to ``material_1``.
+    structure : ParticleStructure, optional
+        :class:`~powderbreak.parameters.ParticleStructure` of particle 1 (solid when ``None``);
+        used by ``method="fem"``.
+    method : str, optional
+        "hertz" — E_r = (π⁵/60) a*³ σ_f⁵ / E*⁴ (5.8), vectorised and symmetric in the radii;
+        "fem" — E_r times the finite-element correction C(t/a, σ_f/E*, criterion, a/α) (–).
         A wall is a rigid plane to the correction, read at the equal pair with the same contact
         radius at failure, s = 2σ_f/E*: exact for a rigid wall (docs/model.md §7, the plane of
         symmetry of two equal spheres), and first order in E'_particle/E'_wall otherwise.
-    criterion : "pressure" (p0 = σ_f, the report's), "von_mises" or "tension"; "fem" only.
-    correction : the correction C(t/a, s, criterion, ν, a/α) to use with ``method="fem"``,
-        e.g. a correction table's :meth:`provider`; ``None`` loads the default table (cached
-        on disk).
-    stress : the stress (Pa) replacing σ_f (the contact yield stress for the yield velocity).
-    equal_pair_correction : with "fem", read every pair's correction at a/α = 1 (an
-        approximation: C varies by < 0.5 % between a/α = 0.5 and 2, pressure criterion).
+    criterion : str, optional
+        "pressure" (p0 = σ_f, the report's), "von_mises" or "tension"; "fem" only.
+    correction : callable, optional
+        The correction C(t/a, s, criterion, ν, a/α) (–) to use with ``method="fem"``, e.g. a
+        correction table's :meth:`provider`; ``None`` loads the default table (cached on disk).
+    stress : float, optional
+        The stress (Pa) replacing σ_f (the contact yield stress for the yield velocity).
+    equal_pair_correction : bool, optional
+        With "fem", read every pair's correction at a/α = 1 (an approximation: C varies by
+        < 0.5 % between a/α = 0.5 and 2, pressure criterion).
 
-    Warns :class:`~powderbreak.errors.ValidityWarning` where a_c/a at failure exceeds
-    SMALL_STRAIN_CONTACT (Hertz and the linear finite elements are then extrapolated).
+    Returns
+    -------
+    float or ndarray
+        Critical energy (J), broadcast over the radii.
+
+    Warns
+    -----
+    ValidityWarning
+        Where a_c/a at failure exceeds :data:`SMALL_STRAIN_CONTACT` (Hertz and the linear
+        finite elements are then extrapolated; :class:`~powderbreak.errors.ValidityWarning`).
     """
     from ._validate import check_choice
     check_choice("method", method, CRITICAL_ENERGY_METHODS)
@@ -219,7 +447,24 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
 
 def yield_velocity(radius_1, radius_2, material_1: Material, material_2=None):
     """Relative speed V_y (m/s) at which the contact yields: ½ m* V_y² = E_r of (5.8) with the
-    contact yield stress (5.5, with the reduced mass; m* = m1 against a wall)."""
+    contact yield stress (5.5, with the reduced mass; m* = m1 against a wall).
+
+    Parameters
+    ----------
+    radius_1 : float or array_like
+        Radius of particle 1 (m).
+    radius_2 : float or array_like
+        Radius of body 2 (m); ``inf`` for a flat wall.
+    material_1 : Material
+        Material of particle 1; its ``contact_yield_stress`` (Pa) and ``density`` (kg/m³) count.
+    material_2 : Material or Wall, optional
+        Body 2; defaults to ``material_1``. A wall has no density: its mass is infinite.
+
+    Returns
+    -------
+    float or ndarray
+        Yield velocity V_y (m/s).
+    """
     material_2 = material_1 if material_2 is None else material_2
     density_2 = getattr(material_2, "density", np.inf)
     m_star = reduced_mass(sphere_mass(radius_1, material_1.density),
@@ -234,14 +479,48 @@ def yield_velocity(radius_1, radius_2, material_1: Material, material_2=None):
 
 
 def collision_energy(radius_1, radius_2, relative_speed, density_1, density_2=None):
-    """Kinetic energy of the relative motion ½ m* V² (J) of a head-on collision."""
+    """Kinetic energy of the relative motion ½ m* V² (J) of a head-on collision.
+
+    Parameters
+    ----------
+    radius_1 : float or array_like
+        Radius of particle 1 (m).
+    radius_2 : float or array_like
+        Radius of particle 2 (m).
+    relative_speed : float or array_like
+        Relative speed V (m/s).
+    density_1 : float
+        Density of particle 1 (kg/m³).
+    density_2 : float, optional
+        Density of particle 2 (kg/m³); defaults to ``density_1``.
+
+    Returns
+    -------
+    float or ndarray
+        Energy of the relative motion (J).
+    """
     density_2 = density_1 if density_2 is None else density_2
     m_star = reduced_mass(sphere_mass(radius_1, density_1), sphere_mass(radius_2, density_2))
     return 0.5 * m_star * np.asarray(relative_speed, float) ** 2
 
 
 def johnson_yield_velocity(eff_modulus, yield_stress, density):
-    """Yield-onset impact speed (m/s) from Johnson (1985, §11.3): ρV_y²/Y = 26 (Y/E*)⁴."""
+    """Yield-onset impact speed (m/s) from Johnson (1985, §11.3): ρV_y²/Y = 26 (Y/E*)⁴.
+
+    Parameters
+    ----------
+    eff_modulus : float or array_like
+        Effective modulus E* (Pa).
+    yield_stress : float or array_like
+        Yield stress Y (Pa).
+    density : float or array_like
+        Particle density ρ (kg/m³).
+
+    Returns
+    -------
+    float or ndarray
+        Yield velocity V_y (m/s).
+    """
     return np.sqrt(26.0 * yield_stress * (yield_stress / eff_modulus) ** 4 / density)
 
 
@@ -249,7 +528,19 @@ def johnson_yield_velocity(eff_modulus, yield_stress, density):
 
 @dataclass(frozen=True)
 class AxisymmetricStress:
-    """Stress components (Pa, tension positive) at points (r, z); arrays of one shape."""
+    """Stress components (Pa, tension positive) at points (r, z); arrays of one shape.
+
+    Attributes
+    ----------
+    sigma_r : ndarray
+        Radial stress σ_r (Pa).
+    sigma_theta : ndarray
+        Hoop stress σ_θ (Pa).
+    sigma_z : ndarray
+        Axial stress σ_z (Pa).
+    tau_rz : ndarray
+        Shear stress τ_rz (Pa).
+    """
 
     sigma_r: np.ndarray
     sigma_theta: np.ndarray
@@ -285,13 +576,21 @@ def huber_stress(r, z, contact_radius, peak_pressure, poisson_ratio) -> Axisymme
 
     Parameters
     ----------
-    r, z : radial distance from the load axis and depth below the surface (m), ≥ 0,
-        broadcastable.
-    contact_radius : a_c (m) > 0.  peak_pressure : p0 (Pa).  poisson_ratio : ν in (−1, 0.5].
+    r : float or array_like
+        Radial distance from the load axis (m), ≥ 0, broadcastable with ``z``.
+    z : float or array_like
+        Depth below the surface (m), ≥ 0.
+    contact_radius : float
+        Contact radius a_c (m), > 0.
+    peak_pressure : float
+        Peak pressure p0 (Pa).
+    poisson_ratio : float
+        Poisson's ratio ν (–), in (−1, 0.5].
 
     Returns
     -------
-    AxisymmetricStress in Pa (tension positive).
+    AxisymmetricStress
+        The stress components (Pa, tension positive).
     """
     a = check_positive("contact_radius", contact_radius)
     nu = check_real("poisson_ratio", poisson_ratio, lower=-1.0, upper=0.5, upper_open=False)
@@ -323,7 +622,26 @@ def huber_stress(r, z, contact_radius, peak_pressure, poisson_ratio) -> Axisymme
 
 def huber_axis_stress(z, contact_radius, peak_pressure, poisson_ratio):
     """(σ_r = σ_θ, σ_z) (Pa) on the axis r = 0, Johnson eq. 3.45:
-    σ_z/p0 = −1/(1 + ζ²), σ_r/p0 = −(1 + ν)(1 − ζ arctan(1/ζ)) + 1/(2(1 + ζ²)), ζ = z/a."""
+    σ_z/p0 = −1/(1 + ζ²), σ_r/p0 = −(1 + ν)(1 − ζ arctan(1/ζ)) + 1/(2(1 + ζ²)), ζ = z/a.
+
+    Parameters
+    ----------
+    z : float or array_like
+        Depth below the surface (m).
+    contact_radius : float
+        Contact radius a_c (m).
+    peak_pressure : float
+        Peak pressure p0 (Pa).
+    poisson_ratio : float
+        Poisson's ratio ν (–).
+
+    Returns
+    -------
+    sigma_r : float or ndarray
+        σ_r = σ_θ on the axis (Pa).
+    sigma_z : float or ndarray
+        σ_z on the axis (Pa).
+    """
     zeta = np.asarray(z, float) / contact_radius
     sig_z = -1.0 / (1.0 + zeta**2)
     sig_r = -(1 + poisson_ratio) * (1.0 - zeta * np.arctan2(1.0, zeta)) + 0.5 / (1.0 + zeta**2)
@@ -331,7 +649,28 @@ def huber_axis_stress(z, contact_radius, peak_pressure, poisson_ratio):
 
 
 def huber_surface_stress(r, contact_radius, peak_pressure, poisson_ratio):
-    """(σ_r, σ_θ, σ_z) (Pa) on the surface z = 0, Johnson eq. 3.44 (docs/model.md §5)."""
+    """(σ_r, σ_θ, σ_z) (Pa) on the surface z = 0, Johnson eq. 3.44 (docs/model.md §5).
+
+    Parameters
+    ----------
+    r : float or array_like
+        Distance from the load axis (m).
+    contact_radius : float
+        Contact radius a_c (m).
+    peak_pressure : float
+        Peak pressure p0 (Pa).
+    poisson_ratio : float
+        Poisson's ratio ν (–).
+
+    Returns
+    -------
+    sigma_r : ndarray
+        Radial stress σ_r (Pa).
+    sigma_theta : ndarray
+        Hoop stress σ_θ (Pa).
+    sigma_z : ndarray
+        Normal stress σ_z (Pa).
+    """
     x = np.asarray(r, float) / contact_radius
     k = (1 - 2 * poisson_ratio) / 3.0
     inside = x < 1.0
@@ -348,16 +687,61 @@ def huber_surface_stress(r, contact_radius, peak_pressure, poisson_ratio):
 # --- two cylinders (report §5.2) -----------------------------------------------------------------
 
 def cylinder_contact_half_width(force_per_length, eff_radius, eff_modulus):
-    """Half-width a_c (m) of two parallel cylinders: a_c = (4PR/(πE*))^{1/2} (Johnson 4.43)."""
+    """Half-width a_c (m) of two parallel cylinders: a_c = (4PR/(πE*))^{1/2} (Johnson 4.43).
+
+    Parameters
+    ----------
+    force_per_length : float or array_like
+        Load per unit length P (N/m).
+    eff_radius : float
+        Effective radius R (m).
+    eff_modulus : float
+        Effective modulus E* (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Contact half-width a_c (m).
+    """
     return np.sqrt(4.0 * np.asarray(force_per_length, float) * eff_radius / (np.pi * eff_modulus))
 
 
 def cylinder_peak_pressure(force_per_length, eff_radius, eff_modulus):
-    """p0 = (P E*/(π R))^{1/2} (Pa), P per unit length (N/m) (report §5.2, Johnson 4.45)."""
+    """p0 = (P E*/(π R))^{1/2} (Pa), P per unit length (N/m) (report §5.2, Johnson 4.45).
+
+    Parameters
+    ----------
+    force_per_length : float or array_like
+        Load per unit length P (N/m).
+    eff_radius : float
+        Effective radius R (m).
+    eff_modulus : float
+        Effective modulus E* (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Peak pressure p0 (Pa).
+    """
     return np.sqrt(np.asarray(force_per_length, float) * eff_modulus / (np.pi * eff_radius))
 
 
 def cylinder_axis_stress(z, half_width, peak_pressure):
-    """σ_z (Pa) below the centre of a line contact: σ_z = −p0 a_c/(a_c² + z²)^{1/2} (5.9)."""
+    """σ_z (Pa) below the centre of a line contact: σ_z = −p0 a_c/(a_c² + z²)^{1/2} (5.9).
+
+    Parameters
+    ----------
+    z : float or array_like
+        Depth below the surface (m).
+    half_width : float
+        Contact half-width a_c (m).
+    peak_pressure : float
+        Peak pressure p0 (Pa).
+
+    Returns
+    -------
+    float or ndarray
+        Normal stress σ_z on the axis (Pa).
+    """
     z = np.asarray(z, float)
     return -peak_pressure * half_width / np.sqrt(half_width**2 + z * z)
