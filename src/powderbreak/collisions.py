@@ -2,7 +2,7 @@ r"""Collisions between particles and with the wall, and the rate of those that f
 
 On a size grid a_i with N_i particles per m³, sizes i and j meet at the relative speed
 w_ij(t) (across the pipe) while both are in suspension. The collision kernel is the time
-average over a residence time T,
+average over a residence time T::
 
     K_ij = π (a_i + a_j)² Σ_s w_ijs τ_ijs / T      (m³/s),
 
@@ -12,7 +12,7 @@ one sample, the terminal drift \|ξ̇_i − ξ̇_j\| of (4.14) for the whole T
 (:func:`terminal_drift_relative_speeds`), its small-St limit. With impact parameter b and
 s = (b/(a_i + a_j))² uniform on [0, 1] the energy released is ½ m*_ij w² (1 − s); particle i
 receives the share f_ij (the report's mass-proportional split (6.1)–(6.2) or another rule).
-The fractures of size i per m³ and second (the report's (6.3), corrected in docs/model.md §6) are
+The fractures of size i per m³ and second (the report's (6.3), corrected in docs/model.md §6) are::
 
     F_i = N_i Σ_j K_ij I_ij N_j,   I_ij = Σ_s w τ ∫0^1 P_b(f E_ijs (1 − s'); E_c,ij) ds' / Σ_s w τ
 
@@ -48,14 +48,46 @@ SPLIT_RULES: Registry = Registry("energy split rule")
 
 @SPLIT_RULES.register("mass")
 def mass_split(radii, density, compliance=None):
-    """m_i/(m_i + m_j): the report's mass-proportional split (6.1)–(6.2)."""
+    """m_i/(m_i + m_j): the report's mass-proportional split (6.1)–(6.2).
+
+    Parameters
+    ----------
+    radii : array_like
+        Size grid a_i (m), 1-D.
+    density : float
+        Particle density ρ_p (kg/m³).
+    compliance : float or array_like, optional
+        Compliance c = (1 − ν²)/E of each particle (1/Pa), one value or one per radius; used by
+        the 'compliance' rule only.
+
+    Returns
+    -------
+    ndarray
+        (n, n) share f_ij (–) of the collision energy that particle i receives.
+    """
     m = sphere_mass(np.asarray(radii, float), density)
     return m[:, None] / (m[:, None] + m[None, :])
 
 
 @SPLIT_RULES.register("equal")
 def equal_split(radii, density, compliance=None):
-    """½ each."""
+    """½ each.
+
+    Parameters
+    ----------
+    radii : array_like
+        Size grid a_i (m), 1-D.
+    density : float
+        Particle density ρ_p (kg/m³).
+    compliance : float or array_like, optional
+        Compliance c = (1 − ν²)/E of each particle (1/Pa), one value or one per radius; used by
+        the 'compliance' rule only.
+
+    Returns
+    -------
+    ndarray
+        (n, n) share f_ij = ½ (–).
+    """
     n = len(radii)
     return np.full((n, n), 0.5)
 
@@ -63,7 +95,23 @@ def equal_split(radii, density, compliance=None):
 @SPLIT_RULES.register("compliance")
 def compliance_split(radii, density, compliance=None):
     """c_i/(c_i + c_j) with c = (1 − ν²)/E of each particle: in a Hertz contact each body
-    stores elastic energy in proportion to its compliance (½ for one material)."""
+    stores elastic energy in proportion to its compliance (½ for one material).
+
+    Parameters
+    ----------
+    radii : array_like
+        Size grid a_i (m), 1-D.
+    density : float
+        Particle density ρ_p (kg/m³).
+    compliance : float or array_like, optional
+        Compliance c = (1 − ν²)/E of each particle (1/Pa), one value or one per radius; used by
+        the 'compliance' rule only.
+
+    Returns
+    -------
+    ndarray
+        (n, n) share f_ij (–) of the collision energy that particle i receives.
+    """
     n = len(radii)
     c = np.ones(n) if compliance is None else np.broadcast_to(np.asarray(compliance, float), (n,))
     return c[:, None] / (c[:, None] + c[None, :])
@@ -84,7 +132,15 @@ class ThresholdParameters:
 @dataclass(frozen=True)
 class WeibullParameters:
     """median_over_critical k_E (–) > 0: the median breakage energy over E_c; modulus m (–) > 0,
-    the spread (large m: sharp)."""
+    the spread (large m: sharp).
+
+    Attributes
+    ----------
+    median_over_critical : float
+        k_E (–), > 0: the median breakage energy over E_c.
+    modulus : float
+        Weibull modulus m (–), > 0.
+    """
 
     median_over_critical: float = 1.0
     modulus: float = 3.0
@@ -96,7 +152,13 @@ class WeibullParameters:
 @dataclass(frozen=True)
 class VogelPeukertParameters:
     """f_mat (kg/(J m)) > 0, the material strength parameter of Vogel & Peukert: the rate at
-    which P rises with the specific energy above W_m,min = E_c/m, per particle size."""
+    which P rises with the specific energy above W_m,min = E_c/m, per particle size.
+
+    Attributes
+    ----------
+    f_mat : float
+        f_Mat (kg/(J m)), > 0.
+    """
 
     f_mat: float = 10.0
 
@@ -109,7 +171,22 @@ class BreakageSpec:
     """A registered breakage model: P_b(E; E_c, m, x) with energy E and critical energy E_c
     (J, broadcastable), particle mass m (kg) and size x = 2a (m); ``mean`` the closed form of
     ∫0^1 P_b(E(1 − s)) ds = (1/E)∫0^E P_b de (``None``: quadrature); its parameters class
-    (defaults and validation) and its source."""
+    (defaults and validation) and its source.
+
+    Attributes
+    ----------
+    name : str
+        Registry name.
+    probability : callable
+        ``probability(E, E_c, m, x, parameters)`` → P_b (–); E, E_c in J, m in kg, x in m.
+    mean : callable or None
+        The closed-form mean over the impact parameter, same arguments (–); ``None``:
+        quadrature.
+    parameters : type
+        The parameters dataclass.
+    source : str
+        Reference of the model.
+    """
 
     name: str
     probability: Callable
@@ -182,7 +259,15 @@ for _spec in (
 
 @dataclass(frozen=True)
 class BreakageModel:
-    """A breakage model: its spec and its parameters (an instance of the spec's class)."""
+    """A breakage model: its spec and its parameters (an instance of the spec's class).
+
+    Attributes
+    ----------
+    spec : BreakageSpec
+        The registered model.
+    parameters : object
+        An instance of ``spec.parameters``.
+    """
 
     spec: BreakageSpec
     parameters: object
@@ -211,7 +296,21 @@ class BreakageModel:
 
 def breakage_model(name="threshold", **parameters) -> BreakageModel:
     """A breakage model by registry name; ``parameters`` are fields of its parameters class
-    (unknown names are an error listing the allowed ones)."""
+    (unknown names are an error listing the allowed ones).
+
+    Parameters
+    ----------
+    name : str, optional
+        'threshold', 'weibull' or 'vogel_peukert'.
+    **parameters : float
+        Fields of the model's parameters class, in its units (e.g. ``f_mat`` in kg/(J m),
+        ``median_over_critical`` and ``modulus`` in –).
+
+    Returns
+    -------
+    BreakageModel
+        The model with validated parameters.
+    """
     spec = BREAKAGE_MODELS[name]
     allowed = {f.name for f in dataclasses.fields(spec.parameters)}
     unknown = set(parameters) - allowed
@@ -226,7 +325,17 @@ def breakage_model(name="threshold", **parameters) -> BreakageModel:
 @dataclass(frozen=True)
 class RelativeSpeeds:
     """Samples of the relative speed of sizes i, j (m/s) and their durations (s), shape
-    (n, n, S), over the residence time T (s) the kernel is averaged on."""
+    (n, n, S), over the residence time T (s) the kernel is averaged on.
+
+    Attributes
+    ----------
+    speed : ndarray
+        (n, n, S) relative speeds (m/s).
+    duration : ndarray
+        (n, n, S) durations of the samples (s).
+    residence_time : float
+        T (s).
+    """
 
     speed: np.ndarray
     duration: np.ndarray
@@ -234,7 +343,20 @@ class RelativeSpeeds:
 
 
 def terminal_drift_relative_speeds(drift, residence_time) -> RelativeSpeeds:
-    r"""One sample: \|ξ̇_i − ξ̇_j\| (4.14) for the whole residence time (the small-St limit)."""
+    r"""One sample: \|ξ̇_i − ξ̇_j\| (4.14) for the whole residence time (the small-St limit).
+
+    Parameters
+    ----------
+    drift : array_like
+        (n,) drift velocity ξ̇ of each size (m/s).
+    residence_time : float
+        Residence time T (s), > 0.
+
+    Returns
+    -------
+    RelativeSpeeds
+        (n, n, 1) speeds (m/s) and durations T (s).
+    """
     v = np.asarray(drift, float)
     T = check_positive("residence_time", residence_time)
     w = np.abs(v[:, None] - v[None, :])[..., None]
@@ -246,7 +368,20 @@ def trajectory_relative_speeds(impacts, residence_time=None) -> RelativeSpeeds:
     times, while both are in suspension (before either has touched the wall), weighted by the
     entry weights and the sample spacing (trapezoid); from
     :class:`~powderbreak.tracking.BendImpacts`. Exact in the small-St limit, where both
-    trajectories coincide to O(St) and their difference is the drift (4.14)."""
+    trajectories coincide to O(St) and their difference is the drift (4.14).
+
+    Parameters
+    ----------
+    impacts : BendImpacts
+        The tracking of one bend, with its cross-sectional velocity samples (m/s).
+    residence_time : float, optional
+        Residence time T (s); default the nominal passage time of the bend.
+
+    Returns
+    -------
+    RelativeSpeeds
+        (n, n, P K) speeds (m/s) and weighted durations (s).
+    """
     t = impacts.sample_times
     dt = np.full_like(t, t[1] - t[0]) if t.size > 1 else np.ones(1)
     if t.size > 1:
@@ -275,7 +410,21 @@ def trajectory_relative_speeds(impacts, residence_time=None) -> RelativeSpeeds:
 class CollisionStatistics:
     """Pair quantities on the size grid (SI): kernel K (m³/s, averaged over the residence
     time), the head-on energy at the kernel-weighted rms speed E_max (J), split f, and the
-    breakage integral I_ij (–)."""
+    breakage integral I_ij (–).
+
+    Attributes
+    ----------
+    radii : ndarray
+        (n,) size grid (m).
+    kernel : ndarray
+        (n, n) collision kernel K_ij (m³/s).
+    energy : ndarray
+        (n, n) head-on energy at the rms relative speed (J).
+    split : ndarray
+        (n, n) energy share f_ij of particle i (–).
+    breakage : ndarray
+        (n, n) breakage integral I_ij (–).
+    """
 
     radii: np.ndarray
     kernel: np.ndarray
@@ -304,13 +453,28 @@ def collision_statistics(radii, relative: RelativeSpeeds, density, critical_ener
 
     Parameters
     ----------
-    radii : size grid (m).   relative : :class:`RelativeSpeeds` (n, n, S).
-    density : ρ_p (kg/m³).   critical_energy : E_c (J) per pair (n, n), the energy scale of
-        every breakage model.
-    model : a :class:`BreakageModel` (default the sharp threshold).
-    split : 'mass' (the report's), 'equal' or 'compliance'.
-    quadrature : 0 (default) for the models' closed-form inner integral, or a number of
-        Gauss–Legendre points in s (the generic route, and a cross-check).
+    radii : array_like
+        (n,) size grid (m).
+    relative : RelativeSpeeds
+        (n, n, S) relative speeds (m/s) and durations (s).
+    density : float
+        Particle density ρ_p (kg/m³).
+    critical_energy : float or array_like
+        E_c (J) per pair (n, n), the energy scale of every breakage model.
+    model : BreakageModel, optional
+        The breakage model (default the sharp threshold).
+    split : str, optional
+        'mass' (the report's), 'equal' or 'compliance'.
+    quadrature : int, optional
+        0 (default) for the models' closed-form inner integral, or a number of Gauss–Legendre
+        points in s (the generic route, and a cross-check).
+    compliance : float or array_like, optional
+        Compliance (1 − ν²)/E per particle (1/Pa), for ``split='compliance'``.
+
+    Returns
+    -------
+    CollisionStatistics
+        Kernel (m³/s), energies (J), split and breakage integral (–).
     """
     a = np.asarray(radii, float)
     if a.ndim != 1 or relative.speed.shape[:2] != (a.size, a.size):
@@ -347,7 +511,24 @@ def collision_statistics(radii, relative: RelativeSpeeds, density, critical_ener
 
 def wall_impact_probability(impacts, critical_energy, model: BreakageModel, density):
     """P_b of every logged impact of :class:`~powderbreak.tracking.BendImpacts`: energy
-    ½ m v_n² against the particle–wall critical energy E_c (J, per size)."""
+    ½ m v_n² against the particle–wall critical energy E_c (J, per size).
+
+    Parameters
+    ----------
+    impacts : BendImpacts
+        The tracking of one bend; its impacts' normal speeds (m/s).
+    critical_energy : float or array_like
+        Particle–wall critical energy E_c (J), one value or one per size.
+    model : BreakageModel
+        The breakage model.
+    density : float
+        Particle density ρ_p (kg/m³).
+
+    Returns
+    -------
+    ndarray
+        Breakage probability P_b (–) of each logged impact.
+    """
     a = impacts.radii
     size = impacts.impacts["size"]
     m = sphere_mass(a, density)[size]
@@ -358,7 +539,26 @@ def wall_impact_probability(impacts, critical_energy, model: BreakageModel, dens
 
 def wall_breakage(impacts, critical_energy, model: BreakageModel, density, weights=None):
     """Fraction of each size broken by its wall impacts in one pass of the bend (–):
-    the mean over entry points of 1 − Π_k (1 − P_b,k)."""
+    the mean over entry points of 1 − Π_k (1 − P_b,k).
+
+    Parameters
+    ----------
+    impacts : BendImpacts
+        The tracking of one bend.
+    critical_energy : float or array_like
+        Particle–wall critical energy E_c (J), one value or one per size.
+    model : BreakageModel
+        The breakage model.
+    density : float
+        Particle density ρ_p (kg/m³).
+    weights : array_like, optional
+        (P,) entry weights (–); default the fine rule's.
+
+    Returns
+    -------
+    ndarray
+        (n,) broken fraction per size (–).
+    """
     p = wall_impact_probability(impacts, critical_energy, model, density)
     return impacts.wall_breakage(p, weights)
 
@@ -370,7 +570,20 @@ CERTAIN = 1.0 - np.exp(-30.0)
 
 def rate_from_fraction(fraction, residence_time):
     """The constant rate S (1/s) that breaks ``fraction`` in ``residence_time`` (s):
-    −ln(1 − fraction)/T, the fraction capped at :data:`CERTAIN`."""
+    −ln(1 − fraction)/T, the fraction capped at :data:`CERTAIN`.
+
+    Parameters
+    ----------
+    fraction : float or array_like
+        Broken fraction (–), clipped to [0, CERTAIN].
+    residence_time : float
+        Residence time T (s), > 0.
+
+    Returns
+    -------
+    float or ndarray
+        Selection rate S (1/s).
+    """
     f = np.clip(np.asarray(fraction, float), 0.0, CERTAIN)
     check_positive("residence_time", residence_time)
     return -np.log1p(-f) / residence_time

@@ -66,7 +66,22 @@ def _occupation(r):
 @PACKING_MODELS.register("linear")
 def linear_packing(diameters, volume_fractions, monosized=0.6):
     """φ of the linear packing model (module docstring); ``monosized`` φ0 (one value, or one
-    per class) in (0, 1). One size gives φ0; volume fractions in."""
+    per class) in (0, 1). One size gives φ0; volume fractions in.
+
+    Parameters
+    ----------
+    diameters : array_like
+        (n,) particle diameters (m); only their ratios count.
+    volume_fractions : array_like
+        (n,) volume fractions (–), ≥ 0; normalised to sum 1.
+    monosized : float or array_like, optional
+        Packing fraction φ0 of each size alone (–), one value or one per class, in (0, 1).
+
+    Returns
+    -------
+    float
+        Packing fraction φ (–).
+    """
     d, x = _fractions(diameters, volume_fractions)
     phi0 = np.broadcast_to(np.asarray(monosized, float), d.shape)
     if np.any((phi0 <= 0) | (phi0 >= 1)):
@@ -85,7 +100,24 @@ def linear_packing(diameters, volume_fractions, monosized=0.6):
 def furnas_bounds(model, diameters, volume_fractions, **options):
     """The tightest of the bounds any packing of the mixture must respect, for every cut of
     the sizes into coarse and fine: min over cuts of φ(coarse)/y_c and 1/(y_c + y_f/φ(fine)),
-    the subsets packed by the same ``model`` (Furnas 1931; docs/model.md §9). Volume fractions in."""
+    the subsets packed by the same ``model`` (Furnas 1931; docs/model.md §9). Volume fractions in.
+
+    Parameters
+    ----------
+    model : str
+        Packing model name (:data:`PACKING_MODELS`) that packs the subsets.
+    diameters : array_like
+        (n,) particle diameters (m); only their ratios count.
+    volume_fractions : array_like
+        (n,) volume fractions (–).
+    **options
+        Options of the model, e.g. ``monosized`` φ0 (–).
+
+    Returns
+    -------
+    float
+        Upper bound of the packing fraction (–); inf for one size.
+    """
     d, x = _fractions(diameters, volume_fractions)
     order = np.argsort(-d, kind="stable")
     d, x = d[order], x[order]
@@ -109,11 +141,23 @@ def furnas_bounds(model, diameters, volume_fractions, **options):
 @PACKING_MODELS.register("ouchiyama_tanaka")
 def ouchiyama_tanaka(diameters, number_fractions, monosized=0.6):
     """φ of spheres with number fractions f_i, Ouchiyama & Tanaka (1984):
-
     φ = Σ D³f / [Σ (D − D̄)³ H f + (1/n̄) Σ ((D + D̄)³ − (D − D̄)³ H) f],
     n̄ = 1 + (4/13)(8φ0 − 1) D̄ Σ (D + D̄)² (1 − (3/8) D̄/(D + D̄)) f / Σ (D³ − (D − D̄)³ H) f,
-
     D̄ = Σ D f, H = 1 where D ≥ D̄. One size gives φ0.
+
+    Parameters
+    ----------
+    diameters : array_like
+        (n,) particle diameters (m); only their ratios count.
+    number_fractions : array_like
+        (n,) number fractions f_i (–); normalised to sum 1.
+    monosized : float, optional
+        Packing fraction φ0 of one size (–), in (0, 1).
+
+    Returns
+    -------
+    float
+        Packing fraction φ (–).
     """
     d, f = _fractions(diameters, number_fractions)
     phi0 = check_real("monosized", monosized, lower=0.0, upper=1.0)
@@ -127,7 +171,30 @@ def ouchiyama_tanaka(diameters, number_fractions, monosized=0.6):
 
 def virtual_packing(diameters, volume_fractions, residual=0.64):
     """de Larrard's virtual packing density γ = min_i γ_i with wall and loosening effects,
-    a_ij = (1 − (1 − d_j/d_i)^{1.02})^{1/2}, b_ij = 1 − (1 − d_i/d_j)^{1.50}."""
+    a_ij = (1 − (1 − d_j/d_i)^{1.02})^{1/2}, b_ij = 1 − (1 − d_i/d_j)^{1.50}.
+
+    Parameters
+    ----------
+    diameters : array_like
+        (n,) particle diameters (m); only their ratios count.
+    volume_fractions : array_like
+        (n,) volume fractions y_i (–).
+    residual : float or array_like, optional
+        Residual packing density β_i of each size alone (–).
+
+    Returns
+    -------
+    gamma : float
+        Virtual packing density γ (–).
+    diameters : ndarray
+        The diameters sorted coarse to fine (m).
+    fractions : ndarray
+        The volume fractions in that order (–).
+    residual : ndarray
+        β_i in that order (–).
+    partial : ndarray
+        γ_i of each size dominant (–).
+    """
     d, y = _fractions(diameters, volume_fractions)
     beta = np.broadcast_to(np.asarray(residual, float), d.shape)
     order = np.argsort(-d)
@@ -148,7 +215,24 @@ def virtual_packing(diameters, volume_fractions, residual=0.64):
 
 @PACKING_MODELS.register("de_larrard")
 def compressible_packing(diameters, volume_fractions, residual=0.64, compaction=4.1):
-    """φ of de Larrard's compressible packing model: K = Σ (y_i/β_i)/(1/φ − 1/γ_i)."""
+    """φ of de Larrard's compressible packing model: K = Σ (y_i/β_i)/(1/φ − 1/γ_i).
+
+    Parameters
+    ----------
+    diameters : array_like
+        (n,) particle diameters (m); only their ratios count.
+    volume_fractions : array_like
+        (n,) volume fractions y_i (–).
+    residual : float or array_like, optional
+        Residual packing density β_i of each size alone (–).
+    compaction : float, optional
+        Compaction index K (–): 4.1 poured, 4.75 vibrated.
+
+    Returns
+    -------
+    float
+        Packing fraction φ (–).
+    """
     K = check_positive("compaction", compaction)
     gamma, d, y, beta, gam = virtual_packing(diameters, volume_fractions, residual)
     keep = y > 0
@@ -165,7 +249,31 @@ NUMBER_BASED = ("ouchiyama_tanaka",)
 def packing_fraction(model, diameters, fractions, *, volume=False, **options):
     """φ by model name; number fractions in (``volume=True``: volume fractions), converted to
     what the model takes. Ouchiyama–Tanaka warns :class:`~powderbreak.errors.ValidityWarning`
-    where its result breaks the Furnas bounds."""
+    where its result breaks the Furnas bounds.
+
+    Parameters
+    ----------
+    model : str
+        'linear', 'de_larrard' or 'ouchiyama_tanaka'.
+    diameters : array_like
+        (n,) particle diameters (m); only their ratios count.
+    fractions : array_like
+        (n,) number fractions (–), or volume fractions with ``volume=True``.
+    volume : bool, optional
+        ``fractions`` are volume fractions.
+    **options
+        Options of the model: ``monosized`` φ0 (–), ``residual`` β (–), ``compaction`` K (–).
+
+    Returns
+    -------
+    float
+        Packing fraction φ (–).
+
+    Warns
+    -----
+    ValidityWarning
+        Where Ouchiyama–Tanaka exceeds the Furnas bound of the mixture.
+    """
     d, f = _fractions(diameters, fractions)
     func = PACKING_MODELS[model]
     if model in NUMBER_BASED:
@@ -184,7 +292,22 @@ def packing_fraction(model, diameters, fractions, *, volume=False, **options):
 
 
 def particle_density(solid_density, occluded_air, broken_fraction=0.0):
-    """ρ_p (kg/m³) = 1/((1 − f_b)/ρ_p,0 + f_b/ρ_s), ρ_p,0 = 1/(1/ρ_s + v_oa); v_oa in m³/kg."""
+    """ρ_p (kg/m³) = 1/((1 − f_b)/ρ_p,0 + f_b/ρ_s), ρ_p,0 = 1/(1/ρ_s + v_oa); v_oa in m³/kg.
+
+    Parameters
+    ----------
+    solid_density : float
+        Solid (skeletal) density ρ_s (kg/m³).
+    occluded_air : float
+        Occluded air volume v_oa (m³/kg), ≥ 0.
+    broken_fraction : float or array_like, optional
+        Broken volume fraction f_b (–), clipped to [0, 1].
+
+    Returns
+    -------
+    float or ndarray
+        Particle (envelope) density ρ_p (kg/m³).
+    """
     rho_s = check_positive("solid_density", solid_density)
     v = check_real("occluded_air", occluded_air, lower=0.0, lower_open=False)
     fb = np.clip(np.asarray(broken_fraction, float), 0.0, 1.0)
@@ -193,12 +316,48 @@ def particle_density(solid_density, occluded_air, broken_fraction=0.0):
 
 
 def bond_number(diameters, solid_density, hamaker=8.6e-20, separation=4e-10, gravity=9.81):
-    """Granular Bond number: van der Waals force A d/(24 z0²) over the weight (π/6) d³ ρ g."""
+    """Granular Bond number: van der Waals force A d/(24 z0²) over the weight (π/6) d³ ρ g.
+
+    Parameters
+    ----------
+    diameters : float or array_like
+        Particle diameter d (m).
+    solid_density : float
+        Particle density ρ (kg/m³).
+    hamaker : float, optional
+        Hamaker constant A (J).
+    separation : float, optional
+        Contact separation z0 (m).
+    gravity : float, optional
+        Gravitational acceleration g (m/s²).
+
+    Returns
+    -------
+    float or ndarray
+        Bond number Bo (–).
+    """
     d = np.asarray(diameters, float)
     return (hamaker * d / (24 * separation**2)) / (np.pi / 6 * d**3 * solid_density * gravity)
 
 
 def cohesive_porosity(porosity, bond, m=1.0, n=0.25):
-    """ε = ε0 + (1 − ε0) exp(−m Bo^{−n}) (Yu et al. 2003); m, n are fitted inputs."""
+    """ε = ε0 + (1 − ε0) exp(−m Bo^{−n}) (Yu et al. 2003); m, n are fitted inputs.
+
+    Parameters
+    ----------
+    porosity : float or array_like
+        Porosity ε0 without cohesion (–).
+    bond : float or array_like
+        Bond number Bo (–).
+    m : float, optional
+        Fitted coefficient (–).
+    n : float, optional
+        Fitted exponent (–).
+
+    Returns
+    -------
+    float or ndarray
+        Porosity ε with cohesion (–).
+    """
     e0 = np.asarray(porosity, float)
     return e0 + (1 - e0) * np.exp(-m * np.asarray(bond, float) ** (-n))

@@ -3,7 +3,7 @@ r"""The breakage population balance along the conveying line (docs/model.md §8)
 In particle volume x: ∂n/∂t = −S(x) n + ∫_x^∞ b(x|y) S(y) n(y) dy, ∫0^y x b(x|y) dx = y.
 
 Discretised by the fixed pivot technique (Kumar & Ramkrishna, Chem. Eng. Sci. 51 (1996) 1311)
-on a geometric grid of pivots x_i: with N_i the number of particles per unit volume at pivot i,
+on a geometric grid of pivots x_i: with N_i the number of particles per unit volume at pivot i::
 
     dN_i/dt = Σ_{k ≥ i} η_ik S_k N_k − S_i N_i,
 
@@ -36,7 +36,21 @@ FRAGMENTS: Registry = Registry("fragment distribution")
 class FragmentDistribution:
     """Fragments of a parent of volume y: ``number`` ν per event and the cumulative number
     below z = x/y, ``cumulative(z)`` = ∫0^{zy} b(x|y) dx (nondimensional, ν at z = 1);
-    ``volume_cumulative(z)`` is the volume fraction below z. ``delta`` marks equal halves."""
+    ``volume_cumulative(z)`` is the volume fraction below z. ``delta`` marks equal halves.
+
+    Attributes
+    ----------
+    name : str
+        Registry name.
+    number : float
+        Fragments per breakage event ν (–).
+    cumulative : callable
+        z ↦ number of fragments below z = x/y (–).
+    volume_cumulative : callable
+        z ↦ volume fraction of the fragments below z (–).
+    delta : float or None
+        z of a delta distribution (½ for equal halves), else ``None``.
+    """
 
     name: str
     number: float
@@ -46,20 +60,45 @@ class FragmentDistribution:
 
 
 def binary_equal() -> FragmentDistribution:
-    """Two equal halves, b = 2 δ(x − y/2)."""
+    """Two equal halves, b = 2 δ(x − y/2).
+
+    Returns
+    -------
+    FragmentDistribution
+        ν = 2, both fragments at z = ½.
+    """
     step = lambda z: np.where(np.asarray(z) >= 0.5, 1.0, 0.0)
     return FragmentDistribution("binary_equal", 2.0, lambda z: 2.0 * step(z), step, delta=0.5)
 
 
 def binary_uniform() -> FragmentDistribution:
-    """Two fragments, uniform in volume: b = 2/y (Ziff & McGrady 1985)."""
+    """Two fragments, uniform in volume: b = 2/y (Ziff & McGrady 1985).
+
+    Returns
+    -------
+    FragmentDistribution
+        ν = 2, z uniform on [0, 1].
+    """
     z_ = lambda z: np.clip(np.asarray(z, float), 0, 1)
     return FragmentDistribution("binary_uniform", 2.0, lambda z: 2.0 * z_(z), lambda z: z_(z) ** 2)
 
 
 def diemer_olson(fragments=4.0, shape=2.0) -> FragmentDistribution:
     """ν fragments with z = x/y ~ Beta(m, m(ν − 1)) (mean 1/ν, so volume is conserved);
-    the product form of Diemer & Olson, Chem. Eng. Sci. 57 (2002) 2211."""
+    the product form of Diemer & Olson, Chem. Eng. Sci. 57 (2002) 2211.
+
+    Parameters
+    ----------
+    fragments : float, optional
+        Fragments per event ν (–), > 1.
+    shape : float, optional
+        Beta shape m (–), > 0.
+
+    Returns
+    -------
+    FragmentDistribution
+        The distribution of z = x/y.
+    """
     nu = check_real("fragments", fragments, lower=1.0)
     m = check_positive("shape", shape)
     a, b = m, m * (nu - 1)
@@ -72,7 +111,22 @@ def diemer_olson(fragments=4.0, shape=2.0) -> FragmentDistribution:
 def austin(phi=0.5, gamma=0.8, beta=3.0) -> FragmentDistribution:
     """Austin's cumulative breakage function (by volume) B(z) = φ z^γ + (1 − φ) z^β
     (Austin & Luckie, 1972); number below z: ∫ (1/z') dB = φγ z^{γ−1}/(γ−1) …, finite for
-    γ > 1 only, so the number of fragments is the volume-to-number integral of B."""
+    γ > 1 only, so the number of fragments is the volume-to-number integral of B.
+
+    Parameters
+    ----------
+    phi : float, optional
+        Weight φ (–) of the first term, in [0, 1].
+    gamma : float, optional
+        Exponent γ (–) of the first term, > 1.
+    beta : float, optional
+        Exponent β (–) of the second term, > 1.
+
+    Returns
+    -------
+    FragmentDistribution
+        The distribution of z = x/y.
+    """
     phi_ = check_real("phi", phi, lower=0.0, upper=1.0, lower_open=False, upper_open=False)
     g = check_real("gamma", gamma, lower=1.0)
     bb = check_real("beta", beta, lower=1.0)
@@ -91,7 +145,21 @@ FRAGMENTS.register("austin", austin)
 
 def fixed_pivot_matrix(pivots, fragments: FragmentDistribution):
     """η_ik (i ≤ k): fragments of a parent at x_k assigned to pivot i, preserving number and
-    volume of the fragments (Kumar & Ramkrishna 1996, eq. 20)."""
+    volume of the fragments (Kumar & Ramkrishna 1996, eq. 20).
+
+    Parameters
+    ----------
+    pivots : array_like
+        (n,) pivot volumes x_i (m³), increasing.
+    fragments : FragmentDistribution
+        The fragment distribution b(x|y).
+
+    Returns
+    -------
+    ndarray
+        (n, n) η_ik (–): fragments at pivot i per breakage of a parent at pivot k; zero for
+        i > k.
+    """
     x = np.asarray(pivots, float)
     n = len(x)
     if n > 1 and np.any(np.diff(x) <= 0):
@@ -132,7 +200,23 @@ def _lever(frag, y, a, b, ref, upper, first=False):
 
 @dataclass(frozen=True)
 class LineState:
-    """Number densities per pivot (1/m³) after each segment, with the unbroken part."""
+    """Number densities per pivot (1/m³) after each segment, with the unbroken part.
+
+    Attributes
+    ----------
+    pivots : ndarray
+        (n,) pivot volumes x_i (m³).
+    times : ndarray
+        (segments + 1,) residence time at the end of each segment (s), 0 at the inlet.
+    labels : tuple
+        "inlet", then the segment labels.
+    number : ndarray
+        (segments + 1, n) number densities N_i (1/m³).
+    unbroken : ndarray
+        (segments + 1, n) the part of N_i never broken (1/m³).
+    nfev : int
+        Right-hand-side evaluations of the solver.
+    """
 
     pivots: np.ndarray
     times: np.ndarray                 # residence time at the end of each segment (s)
@@ -154,23 +238,39 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
               method="BDF", jacobian=None) -> LineState:
     """Integrate the fixed-pivot breakage equation through ``segments``.
 
-    Parameters
-    ----------
-    pivots : pivot volumes x_i (m³), increasing.   number0 : N_i at the inlet (1/m³).
-    fragments : a :class:`FragmentDistribution`.
-    selection : function (segment index, N) -> S (1/s) per pivot.
-    segments : list of (label, residence time (s)).
-    jacobian : optional function (segment index, N) -> dS/dN (n, n), for the nonlinear rate.
-    rtol : relative tolerance of the implicit solver (–).
-    atol : absolute tolerance on each bin's share of the volume, N_i x_i / Σ_j N_j x_j (–):
-        a bin holding less than that is resolved only to that level, so the solver does
-        not spend its steps on the number of fragments too small to carry volume.
-
     The implicit solver (BDF by default; LSODA, which switches between Adams and BDF, is
     faster on mild rates) integrates N alone, its Jacobian n × n and factorised with one BLAS
     thread; the unbroken part follows from the integrated rate, U(T) = U(0) exp(−∫0^T S dt),
     the integral by Gauss–Legendre quadrature on the solver's dense output over each of its
     steps (error below the solver tolerance).
+
+    Parameters
+    ----------
+    pivots : array_like
+        (n,) pivot volumes x_i (m³), increasing.
+    number0 : array_like
+        (n,) number densities N_i at the inlet (1/m³), ≥ 0.
+    fragments : FragmentDistribution
+        The fragment distribution.
+    selection : callable
+        ``selection(segment index, N)`` → (n,) selection rate S (1/s) per pivot, N in 1/m³.
+    segments : sequence of (str, float)
+        (label, residence time (s)) of each segment, in flow order.
+    rtol : float, optional
+        Relative tolerance of the implicit solver (–).
+    atol : float, optional
+        Absolute tolerance on each bin's share of the volume, N_i x_i / Σ_j N_j x_j (–):
+        a bin holding less than that is resolved only to that level, so the solver does
+        not spend its steps on the number of fragments too small to carry volume.
+    method : str, optional
+        An implicit ``solve_ivp`` method, e.g. 'BDF' or 'LSODA'.
+    jacobian : callable, optional
+        ``jacobian(segment index, N)`` → (n, n) dS/dN (m³/s), for the nonlinear rate.
+
+    Returns
+    -------
+    LineState
+        Number densities (1/m³) after each segment.
     """
     from ._threads import blas_threads
     x = np.asarray(pivots, float)

@@ -16,7 +16,18 @@ from .errors import ParameterError
 
 
 def bin_edges(radii):
-    """Cell edges (m) between geometric pivots (geometric midpoints, end cells mirrored)."""
+    """Cell edges (m) between geometric pivots (geometric midpoints, end cells mirrored).
+
+    Parameters
+    ----------
+    radii : array_like
+        (n,) pivot radii (m), increasing geometrically.
+
+    Returns
+    -------
+    ndarray
+        (n + 1,) edge radii (m).
+    """
     a = np.asarray(radii, float)
     if a.size == 1:
         return np.array([a[0] / 1.1, a[0] * 1.1])
@@ -25,7 +36,22 @@ def bin_edges(radii):
 
 
 def lognormal_volume(radii, median_diameter, geometric_std):
-    """Volume fraction per bin of a lognormal volume distribution of diameters (median m)."""
+    """Volume fraction per bin of a lognormal volume distribution of diameters (median m).
+
+    Parameters
+    ----------
+    radii : array_like
+        (n,) pivot radii (m), increasing geometrically.
+    median_diameter : float
+        Volume median diameter (m), > 0.
+    geometric_std : float
+        Geometric standard deviation (–), > 1.
+
+    Returns
+    -------
+    ndarray
+        (n,) volume fraction per bin (–); sums to less than 1 where the tails fall outside.
+    """
     check_positive("median_diameter", median_diameter)
     s = np.log(check_real("geometric_std", geometric_std, lower=1.0))
     d = 2 * bin_edges(radii)
@@ -34,7 +60,22 @@ def lognormal_volume(radii, median_diameter, geometric_std):
 
 
 def rosin_rammler_volume(radii, characteristic_diameter, spread):
-    """Volume fraction per bin, cumulative 1 − exp(−(d/d63)^n) (Rosin & Rammler 1933)."""
+    """Volume fraction per bin, cumulative 1 − exp(−(d/d63)^n) (Rosin & Rammler 1933).
+
+    Parameters
+    ----------
+    radii : array_like
+        (n,) pivot radii (m), increasing geometrically.
+    characteristic_diameter : float
+        d63 (m), > 0.
+    spread : float
+        Spread n (–), > 0.
+
+    Returns
+    -------
+    ndarray
+        (n,) volume fraction per bin (–).
+    """
     check_positive("characteristic_diameter", characteristic_diameter)
     check_positive("spread", spread)
     d = 2 * bin_edges(radii)
@@ -48,13 +89,42 @@ def read_laser_diffraction(path, radii, tolerance=1.0):
 
     Validated: sizes positive, values non-negative (cumulative non-decreasing), totals 100 %
     within ``tolerance`` %; otherwise a :class:`ParameterError` naming the file and line.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (sizes in µm, mm or m by its header; values in %).
+    radii : array_like
+        (n,) pivot radii (m), increasing geometrically.
+    tolerance : float, optional
+        Allowed departure of the total from 100 % (percentage points).
+
+    Returns
+    -------
+    ndarray
+        (n,) volume fraction per bin (–).
     """
     from .psd_files import read_size_distribution
     return read_size_distribution(path, tolerance).volume_fractions(radii)
 
 
 def number_from_volume(radii, volume_fractions, solids_volume_fraction=1.0):
-    """N_i (1/m³) with Σ N_i v_i = φ_s, from volume fractions per bin."""
+    """N_i (1/m³) with Σ N_i v_i = φ_s, from volume fractions per bin.
+
+    Parameters
+    ----------
+    radii : array_like
+        (n,) pivot radii (m), increasing geometrically.
+    volume_fractions : array_like
+        (n,) volume fraction per bin (–); normalised to sum 1.
+    solids_volume_fraction : float, optional
+        Solids volume per unit volume φ_s (–).
+
+    Returns
+    -------
+    ndarray
+        (n,) number density N_i (1/m³).
+    """
     y = np.asarray(volume_fractions, float)
     if y.sum() <= 0:
         raise ParameterError("the size distribution is empty: no volume in any size class")
@@ -63,7 +133,22 @@ def number_from_volume(radii, volume_fractions, solids_volume_fraction=1.0):
 
 
 def mean_diameters(radii, number):
-    """(D[4,3], d50 by volume) in m."""
+    """(D[4,3], d50 by volume) in m.
+
+    Parameters
+    ----------
+    radii : array_like
+        (n,) pivot radii (m), increasing geometrically.
+    number : array_like
+        (n,) number per bin (any unit, e.g. 1/m³).
+
+    Returns
+    -------
+    d43 : float
+        Volume-weighted mean diameter D[4,3] (m).
+    d50 : float
+        Volume median diameter (m).
+    """
     d = 2 * np.asarray(radii, float)
     n = np.asarray(number, float)
     d43 = float(np.sum(n * d**4) / np.sum(n * d**3))
