@@ -1,6 +1,6 @@
 r"""The solids speed along the line, and the bends' impacts in order (docs/model.md §9).
 
-In a straight run a particle of radius a obeys the one-dimensional momentum equation
+In a straight run a particle of radius a obeys the one-dimensional momentum equation::
 
     dv/dt = f(Re_p) (W̄ − v)/τ_p − 2 f_s v²/D,   dx/dt = v,
 
@@ -38,20 +38,60 @@ KONNO_SAITO = 0.0285
 
 
 def solids_friction_deceleration(speed, pipe_diameter, coefficient=KONNO_SAITO):
-    """2 f_s v²/D (m/s²) with f_s = c (gD)^{1/2}/v: = 2c (gD)^{1/2} v/D, linear in v."""
+    """2 f_s v²/D (m/s²) with f_s = c (gD)^{1/2}/v: = 2c (gD)^{1/2} v/D, linear in v.
+
+    Parameters
+    ----------
+    speed : float or array_like
+        Solids speed v (m/s).
+    pipe_diameter : float
+        Pipe diameter D (m).
+    coefficient : float, optional
+        Konno–Saito coefficient c (–).
+
+    Returns
+    -------
+    float or ndarray
+        Deceleration by wall friction (m/s²).
+    """
     return 2.0 * coefficient * np.sqrt(GRAVITY * pipe_diameter) * np.asarray(speed, float) / pipe_diameter
 
 
 def terminal_speed_stokes(relaxation_time_, air_speed, pipe_diameter, coefficient=KONNO_SAITO):
     """Steady speed (m/s) of the straight-run equation with Stokes drag (f = 1):
-    v = W̄ / (1 + τ_p 2c (gD)^{1/2}/D). The oracle of :func:`straight_run`."""
+    v = W̄ / (1 + τ_p 2c (gD)^{1/2}/D). The oracle of :func:`straight_run`.
+
+    Parameters
+    ----------
+    relaxation_time_ : float or array_like
+        Particle relaxation time τ_p (s).
+    air_speed : float
+        Mean air speed W̄ (m/s).
+    pipe_diameter : float
+        Pipe diameter D (m).
+    coefficient : float, optional
+        Konno–Saito coefficient c (–).
+
+    Returns
+    -------
+    float or ndarray
+        Terminal solids speed v (m/s).
+    """
     k = 2.0 * coefficient * np.sqrt(GRAVITY * pipe_diameter) / pipe_diameter
     return air_speed / (1.0 + np.asarray(relaxation_time_, float) * k)
 
 
 @dataclass(frozen=True)
 class StraightRunResult:
-    """Per radius: exit speed (m/s) and residence time (s) of one straight run."""
+    """Per radius: exit speed (m/s) and residence time (s) of one straight run.
+
+    Attributes
+    ----------
+    exit_speed : ndarray
+        (n,) speed at the end of the run (m/s).
+    residence_time : ndarray
+        (n,) time in the run (s).
+    """
 
     exit_speed: np.ndarray
     residence_time: np.ndarray
@@ -61,10 +101,35 @@ def straight_run(radii, density, gas, air_speed, pipe_diameter, length, entry_sp
                  drag="schiller_naumann", friction=KONNO_SAITO, rtol=1e-8) -> StraightRunResult:
     """Integrate the straight-run momentum equation (module docstring) over ``length`` (m).
 
-    radii (m), density ρ_p (kg/m³), gas (:class:`~powderbreak.parameters.Gas`), air_speed W̄
-    (m/s), pipe_diameter D (m), entry_speed (m/s, one or per radius; 0: fed at rest),
-    friction: the Konno–Saito coefficient (0: no wall friction). Stiff for small particles
-    (τ_p ≪ L/W̄): LSODA switches to BDF there.
+    Stiff for small particles (τ_p ≪ L/W̄): LSODA switches to BDF there.
+
+    Parameters
+    ----------
+    radii : float or array_like
+        Particle radii a (m).
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas : Gas
+        The gas (:class:`~powderbreak.parameters.Gas`): viscosity (Pa s), density (kg/m³).
+    air_speed : float
+        Mean air speed W̄ (m/s).
+    pipe_diameter : float
+        Pipe diameter D (m).
+    length : float
+        Length of the run (m), > 0.
+    entry_speed : float or array_like
+        Speed at the start of the run (m/s), one or per radius; 0: fed at rest.
+    drag : str, optional
+        'stokes' or 'schiller_naumann'.
+    friction : float, optional
+        The Konno–Saito coefficient (–); 0: no wall friction.
+    rtol : float, optional
+        Relative tolerance of the solve (–).
+
+    Returns
+    -------
+    StraightRunResult
+        Exit speed (m/s) and residence time (s) per radius.
     """
     a = np.atleast_1d(np.asarray(radii, float))
     check_choice("drag", drag, DRAG_LAWS.names())
@@ -99,7 +164,25 @@ def straight_run(radii, density, gas, air_speed, pipe_diameter, length, entry_sp
 @dataclass(frozen=True)
 class SegmentTransport:
     """One segment of the line: its label, kind, length (m), per radius the entry and exit
-    speeds (m/s) and the residence time (s), and for a bend its impacts."""
+    speeds (m/s) and the residence time (s), and for a bend its impacts.
+
+    Attributes
+    ----------
+    label : str
+        For example 'straight 1' or 'bend 2'.
+    kind : str
+        'straight' or 'bend'.
+    length : float
+        Centreline length (m).
+    entry_speed : ndarray
+        (n,) entry speed (m/s).
+    exit_speed : ndarray
+        (n,) exit speed (m/s).
+    residence_time : ndarray
+        (n,) time in the segment (s).
+    impacts : BendImpacts or None
+        The bend's tracking; ``None`` for a straight run.
+    """
 
     label: str
     kind: str
@@ -117,7 +200,23 @@ class SegmentTransport:
 
 @dataclass(frozen=True)
 class LineTransport:
-    """The segments in flow order, the speed model ('computed' or 'fixed') and the gas."""
+    """The segments in flow order, the speed model ('computed' or 'fixed') and the gas.
+
+    Attributes
+    ----------
+    radii : ndarray
+        (n,) particle radii (m).
+    segments : tuple of SegmentTransport
+        In flow order.
+    speed_model : str
+        'computed' or 'fixed'.
+    air_speed : float
+        Mean air speed W̄ (m/s).
+    centreline_speed : float
+        Centreline gas speed (m/s).
+    secondary_speed : dict
+        Bend label → Dean secondary-flow speed V_s (m/s).
+    """
 
     radii: np.ndarray
     segments: tuple
@@ -143,7 +242,22 @@ class LineTransport:
 
 def nominal_particle_speed(conditions, profile="turbulent", exponent=7.0) -> float:
     """The axial speed scale v0 of the drift (4.14) (m/s): the fixed particle speed, or, when
-    it is computed, the centreline gas speed that small particles follow."""
+    it is computed, the centreline gas speed that small particles follow.
+
+    Parameters
+    ----------
+    conditions : ConveyingConditions
+        The scene's conditions; ``particle_speed`` and ``air_speed`` in m/s.
+    profile : str, optional
+        Axial gas profile, 'laminar' or 'turbulent'.
+    exponent : float, optional
+        Power-law exponent n (–) of the turbulent profile.
+
+    Returns
+    -------
+    float
+        Speed scale v0 (m/s).
+    """
     if conditions.particle_speed is not None:
         return conditions.particle_speed
     return conditions.air_speed / fl.mean_over_centreline_speed(profile, exponent)
@@ -151,7 +265,26 @@ def nominal_particle_speed(conditions, profile="turbulent", exponent=7.0) -> flo
 
 def secondary_speed(air_speed, pipe_radius, curvature_radius, kinematic_viscosity, factor=1.0):
     """Dean secondary-flow speed scale V_s = factor · De^{2/3} ν_k/σ (m/s), the wall-layer scale
-    (2.4) with the high-Dean De of (2.5); prefactor 1 as in the report."""
+    (2.4) with the high-Dean De of (2.5); prefactor 1 as in the report.
+
+    Parameters
+    ----------
+    air_speed : float
+        Mean air speed W̄ (m/s).
+    pipe_radius : float
+        Pipe radius σ (m).
+    curvature_radius : float
+        Centreline radius of curvature of the bend (m).
+    kinematic_viscosity : float
+        Gas kinematic viscosity ν_k (m²/s).
+    factor : float, optional
+        Multiplier of the scale (–); 0 turns the secondary flow off.
+
+    Returns
+    -------
+    float
+        Secondary-flow speed V_s (m/s).
+    """
     de = fl.dean_number_from_mean_speed(air_speed, pipe_radius, curvature_radius,
                                         kinematic_viscosity)
     return factor * float(fl.dean_scales(float(de), pipe_radius, curvature_radius,
@@ -162,7 +295,30 @@ def rebound_for(radii, material, wall, normal="constant", tangential="friction",
                 tangential_restitution=1.0, slide_ratio=1e-3) -> tk.Rebound:
     """The wall rebound of a scene's particles: Table 3's e (constant) or Thornton's e(V)
     with the particle–wall yield velocity of (5.8) at the contact yield stress; Coulomb
-    friction μ_w of the wall."""
+    friction μ_w of the wall.
+
+    Parameters
+    ----------
+    radii : float or array_like
+        Particle radii (m), for the yield velocity of each size.
+    material : Material
+        The particles: restitution e (–), moduli and yield stress (Pa), density (kg/m³).
+    wall : Wall
+        The pipe wall: friction μ_w (–) and modulus (Pa).
+    normal : str, optional
+        'constant' or 'thornton'.
+    tangential : str, optional
+        'friction' or 'restitution'.
+    tangential_restitution : float, optional
+        e_t (–), for ``tangential='restitution'``.
+    slide_ratio : float, optional
+        Normal over total speed below which a contact is sliding (–).
+
+    Returns
+    -------
+    Rebound
+        The rebound model, with V_y (m/s) per radius for 'thornton'.
+    """
     vy = yield_velocity(radii, np.inf, material, wall) if normal == "thornton" else None
     return tk.Rebound(normal=normal, restitution=material.restitution, tangential=tangential,
                       friction=wall.friction, tangential_restitution=tangential_restitution,
@@ -176,13 +332,47 @@ def line_transport(radii, material, gas, line, conditions, *, profile="turbulent
     """Walk the line segment by segment: straight runs by :func:`straight_run` (or at the
     fixed speed), bends by :func:`~powderbreak.tracking.track_bend`.
 
-    radii (m); material, gas, line, conditions: the parameter set's groups; profile, exponent:
-    the axial gas profile in the bends; drag; secondary_factor: the Dean secondary-flow scale
-    multiplier (0: off); rebound: a :class:`~powderbreak.tracking.Rebound` (default
-    :func:`rebound_for` the material and wall); rule, step_length: of the bend tracking.
+    Parameters
+    ----------
+    radii : array_like
+        (n,) particle radii (m).
+    material : Material
+        The particles (:class:`~powderbreak.parameters.Material`).
+    gas : Gas
+        The gas (:class:`~powderbreak.parameters.Gas`).
+    line : ConveyingLine
+        The line: pipe radius (m), segments, wall (:class:`~powderbreak.parameters.ConveyingLine`).
+    conditions : ConveyingConditions
+        Air speed and fixed or computed particle speed (m/s).
+    profile : str, optional
+        Axial gas profile in the bends, 'laminar' or 'turbulent'.
+    exponent : float, optional
+        Power-law exponent n (–) of the turbulent profile.
+    drag : str, optional
+        'stokes' or 'schiller_naumann'.
+    secondary_factor : float, optional
+        Dean secondary-flow scale multiplier (–); 0: off.
+    rebound : Rebound, optional
+        A :class:`~powderbreak.tracking.Rebound`; default :func:`rebound_for` the material and
+        wall.
+    rule : EntryRule, optional
+        Entry points of the bend tracking.
+    step_length : float, optional
+        Path length per step of the bend tracking (m); default σ/32.
+    friction : float, optional
+        Konno–Saito coefficient of the straight runs (–).
+    progress : callable, optional
+        Wraps the iteration over the segments (a progress bar).
 
-    Warns :class:`~powderbreak.errors.ValidityWarning` when a fixed particle speed exceeds the
-    air speed.
+    Returns
+    -------
+    LineTransport
+        The segments with their speeds (m/s), residence times (s) and impacts.
+
+    Warns
+    -----
+    ValidityWarning
+        When a fixed particle speed exceeds the air speed.
     """
     a = np.asarray(radii, float)
     w = conditions.air_speed
@@ -230,7 +420,18 @@ def line_transport(radii, material, gas, line, conditions, *, profile="turbulent
 
 def bend_residence_time(impacts: tk.BendImpacts) -> np.ndarray:
     """Mean time in the bend (s) per radius over the entry points whose particles leave it
-    (a stalled particle has no exit time); inf where none leaves."""
+    (a stalled particle has no exit time); inf where none leaves.
+
+    Parameters
+    ----------
+    impacts : BendImpacts
+        The tracking of the bend; exit times in s.
+
+    Returns
+    -------
+    ndarray
+        (n,) mean residence time (s).
+    """
     ok = np.isfinite(impacts.exit_time)
     w = impacts.weights[None, :] * ok
     total = w.sum(axis=1)
@@ -243,7 +444,26 @@ def number_flux(radii, volume_fractions, material_density, solids_mass_flow, pip
     """Number of particles per second and m² of pipe section in each size class
     (1/(m² s)): the solids volume flow ṁ_s/ρ_p split by the volume fractions, over the
     particle volume and the area. The population balance carries this flux: it is what a
-    sample at the outlet measures, and breakage conserves its volume."""
+    sample at the outlet measures, and breakage conserves its volume.
+
+    Parameters
+    ----------
+    radii : array_like
+        (n,) particle radii (m).
+    volume_fractions : array_like
+        (n,) volume fractions (–); normalised to sum 1.
+    material_density : float
+        Particle density ρ_p (kg/m³).
+    solids_mass_flow : float
+        Solids mass flow ṁ_s (kg/s).
+    pipe_area : float
+        Pipe cross-section (m²).
+
+    Returns
+    -------
+    ndarray
+        (n,) number flux J (1/(m² s)).
+    """
     y = np.asarray(volume_fractions, float)
     v_particle = 4.0 / 3.0 * math.pi * np.asarray(radii, float) ** 3
     flow = solids_mass_flow / material_density * y / y.sum()     # m³/s per class
@@ -252,5 +472,18 @@ def number_flux(radii, volume_fractions, material_density, solids_mass_flow, pip
 
 def number_density(flux, speed):
     """Particles per m³ of pipe (1/m³) of a number flux J (1/(m² s)) moving at ``speed``
-    (m/s, per class): J/v."""
+    (m/s, per class): J/v.
+
+    Parameters
+    ----------
+    flux : float or array_like
+        Number flux J (1/(m² s)).
+    speed : float or array_like
+        Particle speed v (m/s), per class.
+
+    Returns
+    -------
+    float or ndarray
+        Number density (1/m³).
+    """
     return np.asarray(flux, float) / np.asarray(speed, float)

@@ -1,7 +1,7 @@
 r"""Particles followed through a bend at any Stokes number: wall impacts and rebounds (docs/model.md §9).
 
 The leading-order drift (4.14) and the boundary layer of §3 hold for St = τ_p v_p/R_b ≪ 1.
-Here every particle is followed through the bend instead, with finite-Re drag in the gas:
+Here every particle is followed through the bend instead, with finite-Re drag in the gas::
 
     dv/dt = f(Re_p) (u(x) − v)/τ_p,   dx/dt = v,   τ_p = 2ρ_p a²/(9μ)              (3.1)/(4.1)
 
@@ -9,7 +9,7 @@ in Cartesian coordinates centred on the bend, z along the binormal. The pipe is 
 (√(x² + y²) − R_b)² + z² = σ²; a particle of radius a touches it when its centre is σ − a from
 the centreline. The gas moves along the bend with the axial profile of §2,
 U_c g(r/σ) e_φ (U_c the centreline speed, r the distance from the centreline), plus a Dean
-secondary flow of scale V_s: with (X, Z) = (√(x² + y²) − R_b, z)/σ and r̂² = X² + Z²,
+secondary flow of scale V_s: with (X, Z) = (√(x² + y²) − R_b, z)/σ and r̂² = X² + Z²::
 
     ψ = Z (1 − r̂²)²,   (u_X, u_Z) = V_s (∂ψ/∂Z, −∂ψ/∂X)
 
@@ -58,20 +58,50 @@ RESTITUTION_MODELS: Registry = Registry("normal restitution model")
 
 @RESTITUTION_MODELS.register("constant")
 def constant_restitution(normal_speed, coefficient, yield_velocity=None):
-    """e_n = ``coefficient`` at every speed (Table 3: e = 0.2)."""
+    """e_n = ``coefficient`` at every speed (Table 3: e = 0.2).
+
+    Parameters
+    ----------
+    normal_speed : float or array_like
+        Normal impact speed (m/s); only its shape is used.
+    coefficient : float
+        Restitution coefficient e (–).
+    yield_velocity : float or array_like, optional
+        Unused (the signature of every restitution model) (m/s).
+
+    Returns
+    -------
+    ndarray
+        e_n (–), in the shape of ``normal_speed``.
+    """
     return np.full_like(np.asarray(normal_speed, float), coefficient)
 
 
 @RESTITUTION_MODELS.register("thornton")
 def thornton_restitution(normal_speed, coefficient=None, yield_velocity=None):
     """Elastic–perfectly-plastic restitution (Thornton, J. Appl. Mech. 64 (1997) 383):
-    e = 1 for V ≤ V_y, else with q = V_y/V
+    e = 1 for V ≤ V_y, else with q = V_y/V::
 
         e = (6√3/5)^{1/2} [1 − q²/6]^{1/2} {q / (q + 2 (6/5 − q²/5)^{1/2})}^{1/4},
 
     continuous at V_y (e = 1) and → 1.185 q^{1/4} for V ≫ V_y. V_y (m/s) is the yield
     velocity, ½ m V_y² = E_r of (5.8) with the contact yield stress (= Thornton's
-    1.56 (p_y⁵/(E*⁴ρ))^{1/2} for a sphere on a wall)."""
+    1.56 (p_y⁵/(E*⁴ρ))^{1/2} for a sphere on a wall).
+
+    Parameters
+    ----------
+    normal_speed : float or array_like
+        Normal impact speed V (m/s).
+    coefficient : float, optional
+        Unused (the signature of every restitution model) (–).
+    yield_velocity : float or array_like
+        Yield velocity V_y (m/s), broadcastable with ``normal_speed``.
+
+    Returns
+    -------
+    ndarray
+        e_n (–), in the shape of ``normal_speed``.
+    """
     v = np.asarray(normal_speed, float)
     vy = np.broadcast_to(np.asarray(yield_velocity, float), v.shape)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -141,7 +171,17 @@ class Rebound:
 
 @dataclass(frozen=True)
 class BendGeometry:
-    """pipe_radius σ (m), curvature_radius R_b (m) of the centreline (> σ), angle Θ (rad)."""
+    """pipe_radius σ (m), curvature_radius R_b (m) of the centreline (> σ), angle Θ (rad).
+
+    Attributes
+    ----------
+    pipe_radius : float
+        Pipe radius σ (m).
+    curvature_radius : float
+        Centreline radius of curvature R_b (m), > σ.
+    angle : float
+        Bend angle Θ (rad), up to 2π.
+    """
 
     pipe_radius: float
     curvature_radius: float
@@ -163,7 +203,23 @@ class BendGeometry:
 class BendGas:
     """The gas in the bend: centreline speed U_c (m/s), axial profile g ('laminar' or
     'turbulent' with power-law exponent n), secondary-flow speed V_s (m/s, 0: off), and the
-    viscosity μ (Pa s) and density ρ_g (kg/m³) for the drag."""
+    viscosity μ (Pa s) and density ρ_g (kg/m³) for the drag.
+
+    Attributes
+    ----------
+    centreline_speed : float
+        U_c (m/s).
+    viscosity : float
+        μ (Pa s).
+    density : float
+        ρ_g (kg/m³).
+    profile : str
+        'laminar' or 'turbulent'.
+    exponent : float
+        Power-law exponent n (–).
+    secondary_speed : float
+        V_s (m/s); 0: no secondary flow.
+    """
 
     centreline_speed: float
     viscosity: float
@@ -243,6 +299,13 @@ class EntryRule:
     towards the outer wall, periodic and even, so spectrally accurate for smooth integrands)
     with 2^``level_angle`` + 1 points. The rule one level coarser in both uses a subset of
     the points, so the difference of the two estimates the quadrature error.
+
+    Attributes
+    ----------
+    level_s : int
+        Level of the rule in s, 1–7.
+    level_angle : int
+        Level of the rule in ϑ, 1–7.
     """
 
     level_s: int = 3
@@ -485,18 +548,37 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
 
     Parameters
     ----------
-    radii : particle radii a (m), each below the pipe radius.   density : ρ_p (kg/m³).
-    gas : :class:`BendGas`.   bend : :class:`BendGeometry`.
-    entry_speed : axial particle speed at the bend entry (m/s), one value or one per radius.
-    rebound : :class:`Rebound` (restitution and friction at the wall).
-    drag : 'stokes' or 'schiller_naumann' (Re_p from the slip speed at each step).
-    rule : :class:`EntryRule` over the cross-section.
-    step_length : path length per step (m); default σ/32.
-    samples : number of cross-sectional velocity samples over 3 nominal passage times
-        (bend length over the slowest entry speed).
-    max_impacts : impacts followed per particle before it is stopped (an error is raised).
-    time_limit : a particle still in the bend after this many nominal passage times has
-        stalled; it is stopped and counted with exit speed 0.
+    radii : array_like
+        (n,) particle radii a (m), each below the pipe radius.
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas : BendGas
+        The gas in the bend: speeds (m/s), viscosity (Pa s), density (kg/m³).
+    bend : BendGeometry
+        The bend: radii (m) and angle (rad).
+    entry_speed : float or array_like
+        Axial particle speed at the bend entry (m/s), one value or one per radius.
+    rebound : Rebound, optional
+        Restitution and friction at the wall.
+    drag : str, optional
+        'stokes' or 'schiller_naumann' (Re_p from the slip speed at each step).
+    rule : EntryRule, optional
+        Entry points over the cross-section.
+    step_length : float, optional
+        Path length per step (m); default σ/32.
+    samples : int, optional
+        Number of cross-sectional velocity samples over 3 nominal passage times (bend length
+        over the slowest entry speed).
+    max_impacts : int, optional
+        Impacts followed per particle before it is stopped (an error is raised).
+    time_limit : float, optional
+        A particle still in the bend after this many nominal passage times (–) has stalled; it
+        is stopped and counted with exit speed 0.
+
+    Returns
+    -------
+    BendImpacts
+        The impacts, exit states and velocity samples, in SI units.
     """
     a = positive_array("radii", radii)
     if a.ndim != 1:
@@ -719,7 +801,34 @@ def first_contact_radau(radius, density, gas: BendGas, bend: BendGeometry, entry
     """The independent check of :func:`track_bend`: one particle from the entry offset
     (X, Z) (m, from the centreline: outward, binormal) integrated by ``solve_ivp``'s Radau
     to the first wall contact or the bend exit. Returns (time (s), normal speed (m/s)), or
-    (inf, nan) without contact."""
+    (inf, nan) without contact.
+
+    Parameters
+    ----------
+    radius : float
+        Particle radius a (m).
+    density : float
+        Particle density ρ_p (kg/m³).
+    gas : BendGas
+        The gas in the bend.
+    bend : BendGeometry
+        The bend.
+    entry_speed : float
+        Axial speed at the entry (m/s).
+    entry_offset : tuple of float
+        (X, Z) entry position from the centreline (m): outward in the bend plane, binormal.
+    drag : str, optional
+        'stokes' or 'schiller_naumann'.
+    rtol : float, optional
+        Relative tolerance of the solve (–).
+
+    Returns
+    -------
+    time : float
+        Time of the first contact (s); inf without contact.
+    normal_speed : float
+        Normal speed at the contact (m/s); nan without contact.
+    """
     from scipy.integrate import solve_ivp
     a = float(radius)
     tau = float(relaxation_time(a, density, gas.viscosity))
