@@ -3,7 +3,7 @@ r"""Single-particle compression between two rigid platens (docs/model.md §7, §
 A (hollow or solid) sphere of radius a squeezed between two rigid frictionless platens is the
 two-opposite-contacts support of §7: the quarter section (u_z = 0 on the equator) against a
 rigid plane. A total platen displacement δ moves each pole by δ/2, so the contact problem is
-solved at the approach z = δ/2, and for a solid sphere in the small-strain limit
+solved at the approach z = δ/2, and for a solid sphere in the small-strain limit::
 
     F = (4/3) E* a^{1/2} (δ/2)^{3/2},   E* = E/(1 − ν²)                          (5.3)
 
@@ -41,7 +41,24 @@ SMALL_STRAIN = 0.02
 
 def hertz_compression_force(displacement, radius, young_modulus, poisson_ratio):
     """F (N) of a solid sphere of radius a (m) between rigid platens at total displacement δ
-    (m): (4/3) E/(1 − ν²) a^{1/2} (δ/2)^{3/2} (5.3)."""
+    (m): (4/3) E/(1 − ν²) a^{1/2} (δ/2)^{3/2} (5.3).
+
+    Parameters
+    ----------
+    displacement : float or array_like
+        Total platen displacement δ (m).
+    radius : float
+        Sphere radius a (m).
+    young_modulus : float
+        Young's modulus E (Pa).
+    poisson_ratio : float
+        Poisson's ratio ν (–).
+
+    Returns
+    -------
+    float or ndarray
+        Force F (N).
+    """
     d = np.asarray(displacement, float)
     return (4.0 / 3.0 * hz.plane_strain_modulus(young_modulus, poisson_ratio) * np.sqrt(radius)
             * (d / 2) ** 1.5)
@@ -49,7 +66,23 @@ def hertz_compression_force(displacement, radius, young_modulus, poisson_ratio):
 
 @dataclass(frozen=True)
 class CompressionTable:
-    """Φ[i_wall, i_δ] = F/(E a²) and the failure measures over E at δ/a, per t/a (ν fixed)."""
+    """Φ[i_wall, i_δ] = F/(E a²) and the failure measures over E at δ/a, per t/a (ν fixed).
+
+    Attributes
+    ----------
+    poisson : float
+        Poisson's ratio ν (–).
+    walls : tuple
+        t/a (–) of the rows; 1.0 is the solid sphere.
+    displacements : tuple
+        δ/a (–) of the columns.
+    force : ndarray
+        (walls, displacements) Φ = F/(E a²) (–).
+    measures : dict
+        Criterion → (walls, displacements) failure measure (nondimensional, units of E).
+    contact_radius : ndarray
+        (walls, displacements) a_c/a (–).
+    """
 
     poisson: float
     walls: tuple
@@ -92,7 +125,27 @@ class CompressionTable:
 
 def compression_curve(wall_thickness, poisson=0.3, displacements=DEFAULT_DISPLACEMENTS, order=2,
                       fields=True):
-    """The FE load curve of one sphere between platens: (δ/a, F/(E a²), a_c/a, measures over E)."""
+    """The FE load curve of one sphere between platens: (δ/a, F/(E a²), a_c/a, measures over E).
+
+    Parameters
+    ----------
+    wall_thickness : float
+        t/a (–); 1 (or more) for a solid sphere.
+    poisson : float, optional
+        Poisson's ratio ν (–).
+    displacements : sequence of float, optional
+        Total platen displacements δ/a (–).
+    order : int, optional
+        Element order, 1 or 2.
+    fields : bool, optional
+        Also record the von Mises and tension measures.
+
+    Returns
+    -------
+    LoadCurve
+        At the approaches z = δ/2 (nondimensional, units of a): force F/(E a²), a_c/a and the
+        failure measures (nondimensional, units of E).
+    """
     d = np.asarray(displacements, float)
     z = d / 2
     ac = np.sqrt(z)                             # Hertz a_c/a at the approach (a* = a)
@@ -107,7 +160,26 @@ def compression_curve(wall_thickness, poisson=0.3, displacements=DEFAULT_DISPLAC
 
 def build_table(poisson=0.3, walls=DEFAULT_WALLS, displacements=DEFAULT_DISPLACEMENTS, order=2,
                 progress=lambda it, **kw: it) -> CompressionTable:
-    """Compute the compression curves of every wall thickness."""
+    """Compute the compression curves of every wall thickness.
+
+    Parameters
+    ----------
+    poisson : float, optional
+        Poisson's ratio ν (–).
+    walls : tuple of float, optional
+        t/a (–); 1.0 is the solid sphere.
+    displacements : tuple of float, optional
+        δ/a (–).
+    order : int, optional
+        Element order, 1 or 2.
+    progress : callable, optional
+        Wraps the iteration over the walls (a progress bar).
+
+    Returns
+    -------
+    CompressionTable
+        The table (nondimensional).
+    """
     force, ac = [], []
     measures = {c: [] for c in CRITERIA}
     for t in progress(walls, desc="compression table", unit="wall"):
@@ -124,7 +196,30 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, displacements=DEFAULT_DISPLACE
 def compression_table(poisson=0.3, walls=DEFAULT_WALLS, displacements=DEFAULT_DISPLACEMENTS,
                       order=2, cache_dir=None, use_cache=True,
                       progress=lambda it, **kw: it) -> CompressionTable:
-    """The table from the disk cache, or built and stored there."""
+    """The table from the disk cache, or built and stored there.
+
+    Parameters
+    ----------
+    poisson : float, optional
+        Poisson's ratio ν (–).
+    walls : tuple of float, optional
+        t/a (–); 1.0 is the solid sphere.
+    displacements : tuple of float, optional
+        δ/a (–).
+    order : int, optional
+        Element order, 1 or 2.
+    cache_dir : str or Path, optional
+        Cache folder; default ``$POWDERBREAK_CACHE``.
+    use_cache : bool, optional
+        Read and write the disk cache.
+    progress : callable, optional
+        Wraps the iteration over the walls (a progress bar).
+
+    Returns
+    -------
+    CompressionTable
+        The table (nondimensional).
+    """
     from ..cache import ResultCache, code_fingerprint
     cache = ResultCache(cache_dir, enabled=use_cache)
     blob = json.dumps({"nu": float(poisson).hex(), "walls": [float(w).hex() for w in walls],

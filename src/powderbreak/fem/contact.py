@@ -15,7 +15,7 @@ Two discretisations of the contact condition share it:
    first-order errors that depend on where the edge falls (±3–6 % in a_c with a_c/8
    elements; a pressure recovered from the forces and fitted was +0.2 % off in p0).
 2. **Edge-resolved Galerkin** (the answer): the pressure on the contact disc r < a is expanded
-   in the functions of the frictionless edge,
+   in the functions of the frictionless edge::
 
        p(r) = c_0 / √(1 − ρ²) + √(1 − ρ²) Σ_{k≥1} c_k ρ^{2(k−1)},   ρ = r/a,
 
@@ -64,7 +64,27 @@ _GAUSS = np.polynomial.legendre.leggauss(SEGMENT_POINTS)
 class Surface:
     """A body's outer surface near its pole: the z-dofs there (sorted by r), and the trace
     u_z(r) = T(r) u along the discrete boundary (straight facets, P1 or P2 shape functions in
-    the facet coordinate), vectorised over r. Lengths in units of the body's radius."""
+    the facet coordinate), vectorised over r. Lengths in units of the body's radius.
+
+    Attributes
+    ----------
+    dofs : ndarray
+        The z-dofs on the surface, sorted by r.
+    radii : ndarray
+        r of each dof (nondimensional, units of the body's radius).
+    heights : ndarray
+        z of each dof (nondimensional, units of the body's radius).
+    starts : ndarray
+        r of each facet's lower vertex, ascending.
+    ends : ndarray
+        r of each facet's upper vertex.
+    z_starts : ndarray
+        z of each facet's lower vertex.
+    z_ends : ndarray
+        z of each facet's upper vertex.
+    local : ndarray
+        (facets, 2 or 3) index into ``dofs`` of each facet's lower, upper and midside dof.
+    """
 
     dofs: np.ndarray
     radii: np.ndarray
@@ -104,7 +124,21 @@ class Surface:
 
 @dataclass
 class ContactBody:
-    """One sphere in its own frame: outer radius R (over a), Young's modulus over E1, ν."""
+    """One sphere in its own frame: outer radius R (over a), Young's modulus over E1, ν.
+
+    Attributes
+    ----------
+    sphere : SphereMesh
+        Its meridian section (quarter), in units of its own radius.
+    radius : float
+        Outer radius R (nondimensional, units of a, the radius of body 1).
+    modulus : float
+        Young's modulus (nondimensional, units of E1).
+    poisson : float
+        Poisson's ratio ν (–).
+    order : int
+        Element order, 1 or 2.
+    """
 
     sphere: SphereMesh
     radius: float = 1.0
@@ -161,7 +195,20 @@ class ContactBody:
 
 
 def sphere_gap(r, radius):
-    """Initial separation of a sphere of ``radius`` below its tangent plane at radii r."""
+    """Initial separation of a sphere of ``radius`` below its tangent plane at radii r.
+
+    Parameters
+    ----------
+    r : float or array_like
+        Distance from the axis (any length unit; in the contact models, units of a).
+    radius : float
+        Sphere radius, in the unit of ``r``.
+
+    Returns
+    -------
+    float or ndarray
+        Gap R − (R² − r²)^{1/2}, in the unit of ``r``.
+    """
     return radius * (1.0 - np.sqrt(1.0 - (np.asarray(r) / radius) ** 2))
 
 
@@ -170,7 +217,35 @@ class ContactState:
     """One load step: approach z, force P (units E1 a²), contact radius a_c and peak
     pressure p0 (units E1), the pressure p at radii r, the loads on each body's surface dofs
     (``forces``, ``forces_2``), the node-wise active set and its iterations, and which
-    discretisation gave the answer (``method``: "edge" or "nodal")."""
+    discretisation gave the answer (``method``: "edge" or "nodal").
+
+    Attributes
+    ----------
+    approach : float
+        Mutual approach z (nondimensional, units of a).
+    force : float
+        Contact force P (nondimensional, units of E1 a²).
+    contact_radius : float
+        a_c (nondimensional, units of a).
+    peak_pressure : float
+        p0 (nondimensional, units of E1).
+    radii : ndarray
+        Radii of the pressure samples (nondimensional, units of a).
+    pressure : ndarray
+        Contact pressure there (nondimensional, units of E1).
+    forces : ndarray
+        Loads on body 1's surface dofs (nondimensional, units of E1 a²).
+    forces_2 : ndarray or None
+        Loads on body 2's surface dofs; ``None`` against a rigid plane.
+    iterations : int
+        Iterations of the node-wise active set.
+    active : int
+        Nodes in contact in the node-wise solution.
+    active_set : ndarray
+        The node-wise active set (bool per surface node).
+    method : str
+        "edge" or "nodal".
+    """
 
     approach: float
     force: float
@@ -188,7 +263,21 @@ class ContactState:
 
 @dataclass
 class ContactProblem:
-    """Body 1 against a rigid plane (``body2=None``) or against a second sphere."""
+    """Body 1 against a rigid plane (``body2=None``) or against a second sphere.
+
+    Attributes
+    ----------
+    body1 : ContactBody
+        The particle whose contact is solved (radius 1, modulus 1).
+    body2 : ContactBody or None
+        The second sphere; ``None`` for a rigid plane.
+    candidate_radius : float
+        Radius of the zone that may come into contact (nondimensional, units of a).
+    method : str
+        "edge" (the edge-resolved disc) or "nodal".
+    pressure_terms : int
+        Smooth terms of the edge-resolved pressure, 1–4.
+    """
 
     body1: ContactBody
     body2: ContactBody | None = None
@@ -229,7 +318,22 @@ class ContactProblem:
 
     def solve(self, approach, active=None, max_iterations=100) -> ContactState:
         """Solve the contact at approach z (over a): the node-wise complementarity problem by
-        a primal–dual active set, then (``method = "edge"``) the edge-resolved disc."""
+        a primal–dual active set, then (``method = "edge"``) the edge-resolved disc.
+
+        Parameters
+        ----------
+        approach : float
+            Mutual approach z (nondimensional, units of a), > 0.
+        active : ndarray, optional
+            A node-wise active set to start from (bool per surface node), e.g. the last step's.
+        max_iterations : int, optional
+            Iterations of the active set before it is an error.
+
+        Returns
+        -------
+        ContactState
+            The load step (nondimensional: lengths over a, stresses over E1).
+        """
         z = check_real("approach", approach, lower=0.0)
         with blas_threads(1):       # small dense solves: threads only cost here
             nodal = self._solve_nodal(z, active, max_iterations)
@@ -370,7 +474,31 @@ class ContactProblem:
 
 def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,
                     candidate_factor=1.6, method="edge", **mesh_options) -> ContactProblem:
-    """A sphere (radius 1, E = 1) against a rigid plane, meshed for the given a_c/a range."""
+    """A sphere (radius 1, E = 1) against a rigid plane, meshed for the given a_c/a range.
+
+    Parameters
+    ----------
+    contact_radii : float or sequence of float
+        Contact radii a_c/a (–) the mesh is graded for.
+    wall_thickness : float, optional
+        t/a (–) of a hollow sphere; ``None`` for a solid one.
+    poisson : float, optional
+        Poisson's ratio ν (–).
+    order : int, optional
+        Element order, 1 or 2.
+    candidate_factor : float, optional
+        Radius of the candidate contact zone over the largest contact radius (–).
+    method : str, optional
+        "edge" or "nodal".
+    **mesh_options
+        Options of :func:`~powderbreak.fem.meshes.sphere_section` (``elements_per_contact``,
+        ``growth``, ...).
+
+    Returns
+    -------
+    ContactProblem
+        The problem, factored (nondimensional: lengths over a, stresses over E).
+    """
     radii = tuple(np.atleast_1d(contact_radii))
     sphere = sphere_section(radii, wall_thickness, "quarter", **mesh_options)
     return ContactProblem(ContactBody(sphere, 1.0, 1.0, poisson, order),
@@ -380,7 +508,35 @@ def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,
 def two_spheres(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=(0.3, 0.3),
                 walls=(None, None), order=2, candidate_factor=1.6, method="edge",
                 **mesh_options):
-    """Sphere 1 (radius 1, E = 1) against sphere 2 (radius α/a, modulus E2/E1), coaxial."""
+    """Sphere 1 (radius 1, E = 1) against sphere 2 (radius α/a, modulus E2/E1), coaxial.
+
+    Parameters
+    ----------
+    contact_radii : float or sequence of float
+        Contact radii a_c/a (–) the meshes are graded for.
+    radius_ratio : float, optional
+        α/a (–), the radius of sphere 2 over that of sphere 1.
+    modulus_ratio : float, optional
+        E2/E1 (–).
+    poisson : tuple of float, optional
+        Poisson's ratios (ν1, ν2) (–).
+    walls : tuple, optional
+        (t1/a, t2/α) (–) of hollow spheres; ``None`` for a solid one.
+    order : int, optional
+        Element order, 1 or 2.
+    candidate_factor : float, optional
+        Radius of the candidate contact zone over the largest contact radius (–).
+    method : str, optional
+        "edge" or "nodal".
+    **mesh_options
+        Options of :func:`~powderbreak.fem.meshes.sphere_section` (``elements_per_contact``,
+        ``growth``, ...).
+
+    Returns
+    -------
+    ContactProblem
+        The problem, factored (nondimensional: lengths over a, stresses over E1).
+    """
     radii = tuple(np.atleast_1d(contact_radii))
     alpha = check_positive("radius_ratio", radius_ratio)
     b1 = ContactBody(sphere_section(radii, walls[0], "quarter", **mesh_options), 1.0, 1.0,

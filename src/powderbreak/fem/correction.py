@@ -45,7 +45,23 @@ CANDIDATE_FACTOR = 1.25
 
 @dataclass(frozen=True)
 class CorrectionTable:
-    """C[criterion][i_wall, i_ratio, i_strength] (nan where the criterion was not reached)."""
+    """C[criterion][i_wall, i_ratio, i_strength] (nan where the criterion was not reached).
+
+    Attributes
+    ----------
+    poisson : float
+        Poisson's ratio ν (–).
+    walls : tuple
+        t/a (–) of the rows; 1.0 is the solid sphere.
+    ratios : tuple
+        Radius ratios a/α (–).
+    strengths : tuple
+        s = σ_f/E* (–) of the tabulated values.
+    values : dict
+        Criterion → array of C (–), shape (walls, ratios, strengths).
+    curves : dict
+        (t/a, a/α) → the load curve's arrays (nondimensional), from which C is evaluated.
+    """
 
     poisson: float
     walls: tuple
@@ -55,7 +71,29 @@ class CorrectionTable:
     curves: dict = field(default_factory=dict, compare=False)   # (wall, ratio) -> curve arrays
 
     def correction(self, wall_thickness, strength, criterion="pressure", radius_ratio=1.0) -> float:
-        """C at t/a = ``wall_thickness`` (1 for solid), s = σ_f/E*, a/α, interpolated."""
+        """C at t/a = ``wall_thickness`` (1 for solid), s = σ_f/E*, a/α, interpolated.
+
+        Parameters
+        ----------
+        wall_thickness : float
+            t/a (–); 1 for a solid sphere.
+        strength : float
+            s = σ_f/E* (–) of the pair.
+        criterion : str, optional
+            "pressure", "von_mises" or "tension".
+        radius_ratio : float, optional
+            a/α (–).
+
+        Returns
+        -------
+        float
+            Correction C = E_c/E_r(5.8) (–).
+
+        Raises
+        ------
+        ParameterError
+            Outside the table, or where the criterion is not reached.
+        """
         check_choice("criterion", criterion, tuple(self.values))
         t = check_real("wall_thickness (t/a)", wall_thickness, lower=0.0, upper=1.0,
                        upper_open=False)
@@ -141,7 +179,32 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     """Compute C on the (walls × a/α × strengths) grid for every criterion; the load curves
     run on ``workers`` processes: "auto" takes two where the machine has two cores and this
     is not already a worker process (a sweep's), one otherwise (measured in
-    reports/benchmarks/contact.md: 9.5 s on two workers against 13–14.5 s on one)."""
+    reports/benchmarks/contact.md: 9.5 s on two workers against 13–14.5 s on one).
+
+    Parameters
+    ----------
+    poisson : float, optional
+        Poisson's ratio ν (–) of the particles.
+    walls : tuple of float, optional
+        Wall thicknesses t/a (–) of the table; 1.0 is the solid sphere.
+    strengths : tuple of float, optional
+        Strengths s = σ_f/E* (–) of the table's ``values``.
+    criteria : tuple of str, optional
+        Failure criteria: "pressure", "von_mises", "tension".
+    order : int, optional
+        Element order, 1 or 2.
+    progress : callable, optional
+        Wraps the iteration over the load curves (a progress bar).
+    radius_ratios : tuple of float, optional
+        Radius ratios a/α (–).
+    workers : int or str, optional
+        Worker processes, or "auto".
+
+    Returns
+    -------
+    CorrectionTable
+        The table with its load curves.
+    """
     from concurrent.futures import ProcessPoolExecutor
     import multiprocessing
     import os
@@ -172,7 +235,26 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
 def correction_from_curve(curve, criterion, strength, radius_ratio, poisson) -> float:
     """C = E_c/E_r(5.8) at s = σ_f/E* from one load curve (a dict of its arrays, as stored in
     the table) of particle 1 against a particle of radius ratio a/α; nan where the criterion
-    is not reached on the curve or is exceeded at its first step (below the resolved range)."""
+    is not reached on the curve or is exceeded at its first step (below the resolved range).
+
+    Parameters
+    ----------
+    curve : dict
+        The arrays of a :class:`~powderbreak.fem.energy.LoadCurve` (nondimensional).
+    criterion : str
+        "pressure", "von_mises" or "tension".
+    strength : float
+        s = σ_f/E* (–) of the pair.
+    radius_ratio : float
+        a/α (–).
+    poisson : float
+        Poisson's ratio ν (–).
+
+    Returns
+    -------
+    float
+        Correction C (–); nan where not defined.
+    """
     a_star = 1.0 / (1.0 + radius_ratio)
     e_star = float(hz.effective_modulus(1.0, poisson))   # the pair's E* over E (one material)
     sigma = strength * e_star
@@ -200,6 +282,28 @@ def _curve_within_zone(problem, z, fields):
 
 
 def table_key(poisson, walls, strengths, criteria, order, radius_ratios=(1.0,)) -> str:
+    """The disk-cache key of a correction table: a hash of its inputs and the package code.
+
+    Parameters
+    ----------
+    poisson : float
+        Poisson's ratio ν (–) of the particles.
+    walls : tuple of float
+        Wall thicknesses t/a (–) of the table; 1.0 is the solid sphere.
+    strengths : tuple of float
+        Strengths s = σ_f/E* (–) of the table's ``values``.
+    criteria : tuple of str
+        Failure criteria: "pressure", "von_mises", "tension".
+    order : int
+        Element order, 1 or 2.
+    radius_ratios : tuple of float, optional
+        Radius ratios a/α (–).
+
+    Returns
+    -------
+    str
+        24 hexadecimal digits.
+    """
     from ..cache import code_fingerprint
     blob = json.dumps({"nu": float(poisson).hex(), "walls": [float(w).hex() for w in walls],
                        "s": [float(s).hex() for s in strengths], "criteria": list(criteria),
@@ -211,7 +315,34 @@ def table_key(poisson, walls, strengths, criteria, order, radius_ratios=(1.0,)) 
 def correction_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
                      criteria=CRITERIA, order=2, cache_dir=None, progress=lambda it, **kw: it,
                      use_cache=True, radius_ratios=(1.0,)) -> CorrectionTable:
-    """The table from the disk cache, or built and stored there."""
+    """The table from the disk cache, or built and stored there.
+
+    Parameters
+    ----------
+    poisson : float, optional
+        Poisson's ratio ν (–) of the particles.
+    walls : tuple of float, optional
+        Wall thicknesses t/a (–) of the table; 1.0 is the solid sphere.
+    strengths : tuple of float, optional
+        Strengths s = σ_f/E* (–) of the table's ``values``.
+    criteria : tuple of str, optional
+        Failure criteria: "pressure", "von_mises", "tension".
+    order : int, optional
+        Element order, 1 or 2.
+    cache_dir : str or Path, optional
+        Cache folder; default ``$POWDERBREAK_CACHE``.
+    progress : callable, optional
+        Wraps the iteration over the load curves (a progress bar).
+    use_cache : bool, optional
+        Read and write the disk cache.
+    radius_ratios : tuple of float, optional
+        Radius ratios a/α (–).
+
+    Returns
+    -------
+    CorrectionTable
+        The table.
+    """
     from ..cache import ResultCache
     cache = ResultCache(cache_dir, enabled=use_cache)
     key = table_key(poisson, walls, strengths, criteria, order, radius_ratios)
@@ -230,7 +361,26 @@ def correction(wall_thickness, strength, criterion="pressure", poisson=0.3,
     """The default provider of :func:`powderbreak.hertz.critical_energy` (method "fem", no
     ``correction`` given): C from the default table for ``poisson`` (equal pairs, built once
     and kept in the disk cache, so every call sees the same deterministic table). A scene
-    passes its own table explicitly instead."""
+    passes its own table explicitly instead.
+
+    Parameters
+    ----------
+    wall_thickness : float
+        t/a (–); 1 for a solid sphere.
+    strength : float
+        s = σ_f/E* (–) of the pair.
+    criterion : str, optional
+        "pressure", "von_mises" or "tension".
+    poisson : float, optional
+        Poisson's ratio ν (–).
+    radius_ratio : float, optional
+        a/α (–); the default table holds 1 only.
+
+    Returns
+    -------
+    float
+        Correction C = E_c/E_r(5.8) (–).
+    """
     key = round(float(poisson), 12)
     if key not in _TABLES:
         _TABLES[key] = correction_table(poisson)

@@ -62,7 +62,20 @@ class DepthCase:
 
 @dataclass(frozen=True)
 class DepthStudy:
-    """All cases, and per wall the a_c/t at which the solid-sphere assumption stops holding."""
+    """All cases, and per wall the a_c/t at which the solid-sphere assumption stops holding.
+
+    Attributes
+    ----------
+    cases : tuple of DepthCase
+        Every (wall, load) case, the solid sphere's included.
+    tolerance : float
+        Largest hollow–solid difference that still counts as "solid" (nondimensional, units of
+        p0).
+    limits : dict
+        t/a → a_c/t (–) where the difference reaches ``tolerance`` (nan: beyond the range).
+    n_dofs : dict
+        Unknowns of each mesh ("solid" or t/a).
+    """
 
     cases: tuple[DepthCase, ...]
     tolerance: float
@@ -105,7 +118,22 @@ def _components(stress):
 
 def limit_from_differences(ratios, differences, tolerance) -> float:
     """First a_c/t where the difference reaches ``tolerance`` (log-linear interpolation);
-    nan when it stays below within the range, 0 when it is already above at the smallest."""
+    nan when it stays below within the range, 0 when it is already above at the smallest.
+
+    Parameters
+    ----------
+    ratios : array_like
+        a_c/t (–) of the cases, ascending.
+    differences : array_like
+        Largest hollow–solid difference of each (nondimensional, units of p0).
+    tolerance : float
+        The threshold (nondimensional, units of p0).
+
+    Returns
+    -------
+    float
+        The limiting a_c/t (–); nan or 0 as above.
+    """
     limit, k = first_crossing(ratios, differences, tolerance, log_y=False)
     return 0.0 if k == 0 else limit
 
@@ -113,7 +141,32 @@ def limit_from_differences(ratios, differences, tolerance) -> float:
 def run_depth_study(walls=(0.4, 0.2, 0.1, 0.05, 0.02), contact_over_thickness=(0.02, 0.05, 0.1, 0.2),
                     poisson=0.3, *, order=2, support="inertia", tolerance=0.05,
                     progress=lambda it, **kw: it, mesh_options=None) -> DepthStudy:
-    """Run the depth check (module docstring). Lengths over a, stresses over p0."""
+    """Run the depth check (module docstring). Lengths over a, stresses over p0.
+
+    Parameters
+    ----------
+    walls : tuple of float, optional
+        Wall thicknesses t/a (–) of the hollow spheres.
+    contact_over_thickness : tuple of float, optional
+        Loads as a_c/t (–); those with a_c/a > 0.3 are left out.
+    poisson : float, optional
+        Poisson's ratio ν (–).
+    order : int, optional
+        Element order, 1 or 2.
+    support : str, optional
+        "inertia" (one contact) or "compression" (two opposite contacts).
+    tolerance : float, optional
+        Largest hollow–solid difference that counts as "solid" (nondimensional, units of p0).
+    progress : callable, optional
+        Wraps the iterations (a progress bar).
+    mesh_options : dict, optional
+        Options of :func:`~powderbreak.fem.meshes.sphere_section`.
+
+    Returns
+    -------
+    DepthStudy
+        The cases and the limit per wall (nondimensional).
+    """
     mesh_options = mesh_options or {}
     section = SUPPORTS[support]
     loads = {t: tuple(x * t for x in contact_over_thickness if x * t <= 0.3) for t in walls}
@@ -151,7 +204,22 @@ def run_depth_study(walls=(0.4, 0.2, 0.1, 0.05, 0.02), contact_over_thickness=(0
 
 def verdict(study: DepthStudy, real_contact_radius: float | None = None,
             real_wall: float | None = None) -> list[str]:
-    """Sentences on the report's claim that hollow particles may be modelled as solid."""
+    """Sentences on the report's claim that hollow particles may be modelled as solid.
+
+    Parameters
+    ----------
+    study : DepthStudy
+        The depth study.
+    real_contact_radius : float, optional
+        a_c/a (–) of the scene's particles at failure.
+    real_wall : float, optional
+        t/a (–) of the scene's particles; one of the study's walls.
+
+    Returns
+    -------
+    list of str
+        One sentence per finding.
+    """
     out = []
     tol = f"{100 * study.tolerance:g} % of p0"
     for t in study.walls():

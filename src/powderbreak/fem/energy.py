@@ -10,7 +10,7 @@ measure first reaches the threshold, so the failure approach z_f is the first cr
 m(z) = threshold (log–log interpolation between steps, refined by extra solves inside the
 bracket); :meth:`LoadCurve.reached`, the largest value reached so far, is the monotone view
 of the same. Where the threshold passes a local maximum of the tension, z_f (and the energy)
-jump to the later branch. The energy to failure is
+jump to the later branch. The energy to failure is::
 
     E_c = ∫0^{z_f} P dz
 
@@ -33,7 +33,25 @@ CRITERIA = ("pressure", "von_mises", "tension")
 @dataclass(frozen=True)
 class LoadCurve:
     """Per load step: approach, force, contact radius, peak pressure, and the largest von
-    Mises stress and principal tension (nan where not computed); nondimensional."""
+    Mises stress and principal tension (nan where not computed); nondimensional.
+
+    Attributes
+    ----------
+    approach : ndarray
+        Mutual approach z (nondimensional, units of a).
+    force : ndarray
+        Contact force P (nondimensional, units of E1 a²).
+    contact_radius : ndarray
+        a_c (nondimensional, units of a).
+    peak_pressure : ndarray
+        p0 (nondimensional, units of E1).
+    von_mises : ndarray
+        Largest von Mises stress (nondimensional, units of E1).
+    tension : ndarray
+        Largest principal tension (nondimensional, units of E1).
+    iterations : ndarray
+        Active-set iterations per step.
+    """
 
     approach: np.ndarray
     force: np.ndarray
@@ -75,6 +93,20 @@ def edge_tension(solution, contact_radius, body):
     points over 1.5–3 a_c and evaluated at a_c. On a solid sphere the result scatters by
     0.3 % (standard deviation over a load curve, a_c/8 elements) about the half-space value;
     at a_c/a = 0.01 it is 9 % below it, the finite sphere's own effect (converged in n).
+
+    Parameters
+    ----------
+    solution : ElasticSolution
+        The recovered field of the body (nondimensional, units of E1).
+    contact_radius : float
+        a_c (nondimensional, units of a).
+    body : ContactBody
+        The body, for its outer surface.
+
+    Returns
+    -------
+    float
+        σ1 at the contact edge (nondimensional, units of E1).
     """
     r = contact_radius * np.linspace(*EDGE_WINDOW, 33)
     height = body.outer_surface.height(r)
@@ -102,7 +134,22 @@ def _field_maxima(problem, state, bodies=(1,)):
 
 
 def load_curve(problem, approaches, fields=True) -> LoadCurve:
-    """Solve the contact at each approach (ascending), warm-starting the active set."""
+    """Solve the contact at each approach (ascending), warm-starting the active set.
+
+    Parameters
+    ----------
+    problem : ContactProblem
+        The contact problem.
+    approaches : array_like
+        Mutual approaches z (nondimensional, units of a); sorted ascending.
+    fields : bool, optional
+        Also record the largest von Mises stress and principal tension (slower).
+
+    Returns
+    -------
+    LoadCurve
+        One row per approach (nondimensional).
+    """
     z = np.sort(np.asarray(approaches, float))
     rows, active = [], None
     for zk in z:
@@ -122,7 +169,27 @@ def _merge(a: LoadCurve, b: LoadCurve) -> LoadCurve:
 
 def crossing(z, m, threshold) -> float:
     """First z where m(z) reaches ``threshold``, by log–log interpolation; nan if never.
-    Steps where m was not computed (nan) are skipped."""
+    Steps where m was not computed (nan) are skipped.
+
+    Parameters
+    ----------
+    z : array_like
+        Approaches (nondimensional, units of a), ascending.
+    m : array_like
+        Failure measure at each step (nondimensional, units of E1).
+    threshold : float
+        The failure stress (nondimensional, units of E1).
+
+    Returns
+    -------
+    float
+        Failure approach z_f (nondimensional, units of a); nan if never reached.
+
+    Raises
+    ------
+    ParameterError
+        When the threshold is already exceeded at the first step.
+    """
     z_f, k = first_crossing(z, m, threshold)
     if k == 0:
         raise ParameterError(f"threshold {threshold:g} is already exceeded at the smallest "
@@ -131,7 +198,22 @@ def crossing(z, m, threshold) -> float:
 
 
 def energy_to(z, force, z_f) -> float:
-    """∫0^{z_f} P dz on power-law pieces through the load steps (P(0) = 0)."""
+    """∫0^{z_f} P dz on power-law pieces through the load steps (P(0) = 0).
+
+    Parameters
+    ----------
+    z : array_like
+        Approaches (nondimensional, units of a), ascending.
+    force : array_like
+        Contact force at each step (nondimensional, units of E1 a²).
+    z_f : float
+        Upper limit, the failure approach (nondimensional, units of a).
+
+    Returns
+    -------
+    float
+        Energy to failure (nondimensional, units of E1 a³).
+    """
     z, force = np.asarray(z, float), np.asarray(force, float)
     keep = z <= z_f
     zs, ps = z[keep], force[keep]
@@ -151,7 +233,23 @@ def energy_to(z, force, z_f) -> float:
 
 @dataclass(frozen=True)
 class Failure:
-    """Where a criterion is first met on a load curve: z_f, P_f, E_c (nondimensional)."""
+    """Where a criterion is first met on a load curve: z_f, P_f, E_c (nondimensional).
+
+    Attributes
+    ----------
+    criterion : str
+        "pressure", "von_mises" or "tension".
+    threshold : float
+        Failure stress (nondimensional, units of E1).
+    approach : float
+        Failure approach z_f (nondimensional, units of a).
+    force : float
+        Force at failure P_f (nondimensional, units of E1 a²).
+    energy : float
+        Energy to failure E_c (nondimensional, units of E1 a³).
+    contact_radius : float
+        a_c at failure (nondimensional, units of a).
+    """
 
     criterion: str
     threshold: float
@@ -163,7 +261,30 @@ class Failure:
 
 def failure(problem, curve: LoadCurve, criterion, threshold, refine=2, points=4):
     """Failure on ``curve`` for ``criterion`` at ``threshold``; ``refine`` rounds of extra
-    solves inside the bracket sharpen z_f. Returns (Failure, the refined curve)."""
+    solves inside the bracket sharpen z_f. Returns (Failure, the refined curve).
+
+    Parameters
+    ----------
+    problem : ContactProblem
+        The contact problem the curve was computed on.
+    curve : LoadCurve
+        The load curve (nondimensional).
+    criterion : str
+        "pressure", "von_mises" or "tension".
+    threshold : float
+        Failure stress (nondimensional, units of E1).
+    refine : int, optional
+        Rounds of extra solves inside the bracket.
+    points : int, optional
+        Extra solves per round.
+
+    Returns
+    -------
+    failure : Failure or None
+        Where the criterion is first met; ``None`` if never on the curve.
+    curve : LoadCurve
+        The curve with the extra steps.
+    """
     fields = criterion != "pressure" or bool(np.isfinite(curve.von_mises).any())
     for _ in range(refine):
         z_f = crossing(curve.approach, curve.measure(criterion), threshold)

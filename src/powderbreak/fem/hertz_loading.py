@@ -62,7 +62,23 @@ def _locking_check(order, poisson, formulation):
 @dataclass
 class HertzProblem:
     """Mesh, bases, stiffness and its factorisation for one (mesh, ν, order, support); each
-    :meth:`solve` is a new load case on the same factorisation."""
+    :meth:`solve` is a new load case on the same factorisation.
+
+    Attributes
+    ----------
+    sphere : SphereMesh
+        The meridian section (nondimensional, outer radius 1).
+    poisson : float
+        Poisson's ratio ν (–).
+    order : int
+        Element order, 1 or 2.
+    support : str
+        "inertia" (half section) or "compression" (quarter section).
+    solver : str
+        Sparse solver of :func:`~powderbreak.fem.linsolve.factorize`, or "auto".
+    formulation : str
+        "displacement", "projected" (near-incompressible) or "auto".
+    """
 
     sphere: SphereMesh
     poisson: float
@@ -150,7 +166,24 @@ class HertzProblem:
         return ElasticSolution(self, float("nan"), u, self.recover_stress(u), load)
 
     def solve(self, contact_radius) -> "ElasticSolution":
-        """Solve the Hertz load case a_c/a = ``contact_radius`` (nondimensional, p0 = 1)."""
+        """Solve the Hertz load case a_c/a = ``contact_radius`` (nondimensional, p0 = 1).
+
+        Parameters
+        ----------
+        contact_radius : float
+            a_c/a (–), within the mesh's contact zone and at most 0.5.
+
+        Returns
+        -------
+        ElasticSolution
+            The solution (nondimensional: lengths over a, stresses over p0).
+
+        Warns
+        -----
+        ValidityWarning
+            Above a_c/a = :data:`HERTZ_VALIDITY`, and for the projected formulation on a coarse
+            mesh.
+        """
         ac = check_real("contact_radius (a_c/a)", contact_radius, lower=0.0, upper=0.5,
                         upper_open=False)
         check_resolution(self.sphere, ac)
@@ -206,7 +239,21 @@ class HertzProblem:
 class ElasticSolution:
     """One load case: displacement dofs (units p0 a/E), recovered stresses (units p0, rows
     σ_r, σ_z, σ_θ, τ_rz), the applied force P (units p0 a²); contact_radius is a_c/a for a
-    Hertz load (nan otherwise)."""
+    Hertz load (nan otherwise).
+
+    Attributes
+    ----------
+    problem : HertzProblem
+        The problem solved.
+    contact_radius : float
+        a_c/a (–) of a Hertz load; nan otherwise.
+    displacement : ndarray
+        Displacement dofs (nondimensional, units of p0 a/E).
+    nodal_stress : ndarray
+        (4, nodes) σ_r, σ_z, σ_θ, τ_rz (nondimensional, units of p0).
+    force : float
+        Applied force P (nondimensional, units of p0 a²).
+    """
 
     problem: HertzProblem
     contact_radius: float
@@ -258,13 +305,47 @@ class ElasticSolution:
 
 
 def exact_force(contact_radius, peak_pressure=1.0):
-    """P = (2/3) π a_c² p0, the integral of the Hertz pressure (5.2)."""
+    """P = (2/3) π a_c² p0, the integral of the Hertz pressure (5.2).
+
+    Parameters
+    ----------
+    contact_radius : float or array_like
+        a_c (m, or units of a in the nondimensional models).
+    peak_pressure : float, optional
+        p0 (Pa, or 1 in the nondimensional models).
+
+    Returns
+    -------
+    float or ndarray
+        Force P (N; nondimensional: units of p0 a²).
+    """
     return 2.0 / 3.0 * np.pi * contact_radius**2 * peak_pressure
 
 
 def hertz_load_case(radius_1, radius_2, force, material_1, material_2=None):
     """(a_c (m), p0 (Pa)) of two spheres of radii (m) pressed together by ``force`` (N):
-    Hertz's (5.4) and (5.2) with the pair's a* and E*; feeds :func:`solve_hertz_loading`."""
+    Hertz's (5.4) and (5.2) with the pair's a* and E*; feeds :func:`solve_hertz_loading`.
+
+    Parameters
+    ----------
+    radius_1 : float
+        Radius of sphere 1 (m).
+    radius_2 : float
+        Radius of body 2 (m); ``inf`` for a plane.
+    force : float
+        Contact force P (N), > 0.
+    material_1 : Material
+        Material of sphere 1 (moduli in Pa).
+    material_2 : Material or Wall, optional
+        Body 2; defaults to ``material_1``.
+
+    Returns
+    -------
+    contact_radius : float
+        a_c (m).
+    peak_pressure : float
+        p0 (Pa).
+    """
     a_star = hz.effective_radius(radius_1, radius_2)
     e_star = hz.effective_modulus_from_pair(material_1, material_2)
     ac = float(hz.contact_radius(check_positive("force", force), a_star, e_star))
@@ -278,7 +359,38 @@ def solve_hertz_loading(outer_radius, contact_radius, peak_pressure, young_modul
     or solid (``None``), under the Hertz pressure of ``contact_radius`` (m) and
     ``peak_pressure`` (Pa). Returns (solution, scale) where the solution is nondimensional
     and ``scale`` holds the factors to SI: stress × p0 (Pa), lengths × a (m), displacement
-    × p0 a/E (m)."""
+    × p0 a/E (m).
+
+    Parameters
+    ----------
+    outer_radius : float
+        Outer radius a (m).
+    contact_radius : float
+        Contact radius a_c (m).
+    peak_pressure : float
+        Peak pressure p0 (Pa).
+    young_modulus : float
+        Young's modulus E (Pa).
+    poisson_ratio : float
+        Poisson's ratio ν (–).
+    wall_thickness : float, optional
+        Wall thickness t (m) of a hollow sphere; ``None`` for a solid one.
+    support : str, optional
+        "inertia" (one contact balanced by inertia) or "compression" (two opposite contacts).
+    element_order : int, optional
+        1 or 2.
+    mesh : SphereMesh, optional
+        A mesh to use instead of building one (nondimensional, outer radius 1).
+    **mesh_options
+        Options of :func:`~powderbreak.fem.meshes.sphere_section`.
+
+    Returns
+    -------
+    solution : ElasticSolution
+        The nondimensional solution (lengths over a, stresses over p0).
+    scale : dict
+        "stress" (Pa), "length" (m) and "displacement" (m): the factors to SI.
+    """
     a = check_positive("outer_radius", outer_radius)
     check_positive("peak_pressure", peak_pressure)
     check_positive("young_modulus", young_modulus)

@@ -6,7 +6,7 @@ the loaded pole at P = (0, a). ``half``: z ∈ [−a, a] (one contact balanced b
 
 Grading. A coarse Delaunay mesh of the section is refined (red–green–blue, longest-edge
 closure, so element angles stay bounded) until every element's longest edge is below the size
-field
+field::
 
     h*(x) = min(h_max, h_wall, min over a_c of [max(a_c, min(d, k a_c))/n + g · max(0, d − k a_c)])
 
@@ -51,9 +51,19 @@ MAX_ELEMENTS = 60000
 class SphereMesh:
     """A tagged, graded meridian section (nondimensional: outer radius 1).
 
-    mesh: the scikit-fem ``MeshTri`` with ``boundaries`` axis, outer, contact and (where they
-    exist) equator and inner; inner_radius: 1 − t/a (0 for a solid sphere); section: 'half' or
-    'quarter'; contact_radii: the a_c/a the grading was built for.
+    Attributes
+    ----------
+    mesh : MeshTri
+        The scikit-fem mesh with ``boundaries`` axis, outer, contact and (where they exist)
+        equator and inner.
+    inner_radius : float
+        1 − t/a (nondimensional, units of a); 0 for a solid sphere.
+    section : str
+        'half' or 'quarter'.
+    contact_radii : tuple of float
+        The a_c/a (–) the grading was built for.
+    options : dict
+        The grading options it was built with.
     """
 
     mesh: object
@@ -125,7 +135,32 @@ def size_field(x, contact_radii, elements_per_contact, growth, fine_zone, max_si
                wall_thickness=1.0):
     """h*(x) of the module docstring at points x (2, N); nondimensional. ``wall_size`` applies
     within 5 t of the pole; farther away the wall keeps at least two elements (size 2 ×
-    ``wall_size``, capped at t/2)."""
+    ``wall_size``, capped at t/2).
+
+    Parameters
+    ----------
+    x : ndarray
+        (2, N) points (r, z) (nondimensional, units of a).
+    contact_radii : sequence of float
+        a_c/a (–).
+    elements_per_contact : float
+        n (–).
+    growth : float
+        g (–).
+    fine_zone : float
+        k (–), in units of a_c.
+    max_size : float
+        Largest element size (nondimensional, units of a).
+    wall_size : float
+        Element size through the wall (nondimensional, units of a); inf for a solid sphere.
+    wall_thickness : float, optional
+        t/a (–).
+
+    Returns
+    -------
+    ndarray
+        (N,) target element size (nondimensional, units of a).
+    """
     d = np.hypot(x[0], x[1] - 1.0)
     h = np.full(x.shape[1], max_size)
     for ac in contact_radii:
@@ -161,7 +196,24 @@ def _snap_contact_edges(mesh, radii):
 
 
 def tag_boundaries(mesh, inner, section, contact_radius):
-    """Tag the boundary facets from the geometry the mesh was built on (exact coordinates)."""
+    """Tag the boundary facets from the geometry the mesh was built on (exact coordinates).
+
+    Parameters
+    ----------
+    mesh : MeshTri
+        The section (nondimensional, outer radius 1).
+    inner : float
+        Inner radius (nondimensional, units of a); 0 for a solid sphere.
+    section : str
+        'half' or 'quarter'.
+    contact_radius : float
+        a_c/a (–) of the loaded zone, the largest design radius.
+
+    Returns
+    -------
+    MeshTri
+        The mesh with its ``boundaries``.
+    """
     f = mesh.facets[:, mesh.boundary_facets()]
     ids = mesh.boundary_facets()
     x, z = mesh.p[0, f], mesh.p[1, f]
@@ -193,7 +245,32 @@ def sphere_section(contact_radii, wall_thickness=None, section="half", *,
                    wall_elements=4) -> SphereMesh:
     """Build a graded meridian section of a sphere of outer radius 1 (see
     :func:`build_sphere_section`); each argument set is built once per process and kept in
-    the disk cache, so repeated calls return the same (immutable) mesh."""
+    the disk cache, so repeated calls return the same (immutable) mesh.
+
+    Parameters
+    ----------
+    contact_radii : float or sequence of float
+        a_c/a values (–), each in [1e-5, 0.5], the mesh must resolve.
+    wall_thickness : float, optional
+        t/a (–) in (0, 1) for a hollow sphere; ``None`` for a solid one.
+    section : str, optional
+        'half' (one contact, inertia) or 'quarter' (two opposite contacts).
+    elements_per_contact : float, optional
+        n (–): element size a_c/n at the contact.
+    growth : float, optional
+        g (–): size growth slope away from the fine zone (neighbour ratio ≈ 1 + g), in [0, 1].
+    fine_zone : float, optional
+        k (–): radius of the zone graded as max(a_c, d)/n around the pole, in units of a_c.
+    max_size : float, optional
+        Largest element size (nondimensional, units of a).
+    wall_elements : int, optional
+        Elements through the wall of a hollow sphere, ≥ 2.
+
+    Returns
+    -------
+    SphereMesh
+        The tagged section (nondimensional, outer radius 1).
+    """
     key = (tuple(float(x) for x in np.atleast_1d(contact_radii)),
            None if wall_thickness is None else float(wall_thickness), section,
            float(elements_per_contact), float(growth), float(fine_zone), float(max_size),
@@ -230,13 +307,27 @@ def build_sphere_section(contact_radii, wall_thickness=None, section="half", *,
 
     Parameters
     ----------
-    contact_radii : a_c/a values (each in [1e-5, 0.5]) the mesh must resolve.
-    wall_thickness : t/a in (0, 1) for a hollow sphere; ``None`` for a solid one.
-    section : 'half' (one contact, inertia) or 'quarter' (two opposite contacts).
-    elements_per_contact : n, element size a_c/n at the contact.
-    growth : g, size growth slope away from the fine zone (neighbour ratio ≈ 1 + g).
-    fine_zone : k, radius (in a_c) of the zone graded as max(a_c, d)/n around the pole.
-    max_size : largest element size (over a).   wall_elements : elements through the wall.
+    contact_radii : float or sequence of float
+        a_c/a values (–), each in [1e-5, 0.5], the mesh must resolve.
+    wall_thickness : float, optional
+        t/a (–) in (0, 1) for a hollow sphere; ``None`` for a solid one.
+    section : str, optional
+        'half' (one contact, inertia) or 'quarter' (two opposite contacts).
+    elements_per_contact : float, optional
+        n (–): element size a_c/n at the contact.
+    growth : float, optional
+        g (–): size growth slope away from the fine zone (neighbour ratio ≈ 1 + g), in [0, 1].
+    fine_zone : float, optional
+        k (–): radius of the zone graded as max(a_c, d)/n around the pole, in units of a_c.
+    max_size : float, optional
+        Largest element size (nondimensional, units of a).
+    wall_elements : int, optional
+        Elements through the wall of a hollow sphere, ≥ 2.
+
+    Returns
+    -------
+    SphereMesh
+        The tagged section (nondimensional, outer radius 1).
     """
     check_choice("section", section, SECTIONS)
     radii = tuple(float(check_real("contact_radius (a_c/a)", ac, lower=1e-5, upper=0.5,
@@ -297,7 +388,20 @@ def _refine(mesh, inner, radii, elements_per_contact, growth, fine_zone, max_siz
 
 def refine_uniformly(sphere: SphereMesh, times: int = 1) -> SphereMesh:
     """Split every element into four ``times`` times, moving new boundary vertices back onto
-    the circles and re-tagging the boundaries (for uniform-refinement convergence studies)."""
+    the circles and re-tagging the boundaries (for uniform-refinement convergence studies).
+
+    Parameters
+    ----------
+    sphere : SphereMesh
+        The section to refine.
+    times : int, optional
+        Rounds of refinement.
+
+    Returns
+    -------
+    SphereMesh
+        The refined section.
+    """
     mesh = sphere.mesh
     with _quiet_skfem():
         for _ in range(times):
@@ -316,7 +420,18 @@ MESH_FORMATS = {".vtu": "vtu", ".vtk": "vtk", ".msh": "gmsh22"}
 
 def mesh_format(path) -> str:
     """The meshio format for ``path``'s suffix, or a :class:`ParameterError` naming the
-    suffixes allowed."""
+    suffixes allowed.
+
+    Parameters
+    ----------
+    path : str or Path
+        A mesh file name: .vtu, .vtk or .msh.
+
+    Returns
+    -------
+    str
+        The meshio format name.
+    """
     suffix = Path(path).suffix.lower()
     if suffix not in MESH_FORMATS:
         raise ParameterError(f"mesh file {str(path)!r}: suffix {suffix or '(none)'!r} is not "
@@ -326,7 +441,20 @@ def mesh_format(path) -> str:
 
 def write_mesh(sphere: SphereMesh, path: str | Path) -> Path:
     """Write the mesh with its boundary tags (meshio): VTU, legacy VTK or gmsh 2.2 by the
-    suffix (:data:`MESH_FORMATS`); atomically (temporary file, then rename)."""
+    suffix (:data:`MESH_FORMATS`); atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    sphere : SphereMesh
+        The section; its coordinates are written as they are (nondimensional, units of a).
+    path : str or Path
+        The file to write.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
     import meshio
     path = Path(path)
     fmt = mesh_format(path)
@@ -365,6 +493,16 @@ def read_mesh(path: str | Path) -> SphereMesh:
 
     The inner radius and the section are read off the geometry and the tags; the contact
     radii from the extent of the contact boundary.
+
+    Parameters
+    ----------
+    path : str or Path
+        A .vtu, .vtk or .msh file (nondimensional coordinates, outer radius 1).
+
+    Returns
+    -------
+    SphereMesh
+        The tagged section.
     """
     import meshio
     from skfem import MeshTri
@@ -411,7 +549,18 @@ def read_mesh(path: str | Path) -> SphereMesh:
 
 
 def pole_element_size(sphere: SphereMesh) -> float:
-    """Longest edge of the elements touching the loaded pole (over a)."""
+    """Longest edge of the elements touching the loaded pole (over a).
+
+    Parameters
+    ----------
+    sphere : SphereMesh
+        The section.
+
+    Returns
+    -------
+    float
+        Element size at the pole (nondimensional, units of a).
+    """
     m = sphere.mesh
     pole = np.argmin(np.hypot(m.p[0], m.p[1] - 1.0))
     return float(_longest_edge(m)[np.any(m.t == pole, axis=0)].max())
@@ -419,7 +568,22 @@ def pole_element_size(sphere: SphereMesh) -> float:
 
 def check_resolution(sphere: SphereMesh, contact_radius: float, minimum: float = 3.0) -> None:
     """Refuse a load case whose contact radius the mesh cannot resolve (fewer than
-    ``minimum`` elements across a_c at the pole)."""
+    ``minimum`` elements across a_c at the pole).
+
+    Parameters
+    ----------
+    sphere : SphereMesh
+        The section.
+    contact_radius : float
+        a_c/a (–) of the load case.
+    minimum : float, optional
+        Elements across a_c required (–).
+
+    Raises
+    ------
+    ParameterError
+        When the contact radius is not resolved.
+    """
     h = pole_element_size(sphere)
     if contact_radius < minimum * h:
         raise ParameterError(

@@ -12,7 +12,20 @@ MEASURES = ("von_mises", "sigma_z", "max_principal")
 
 
 def measure(stress: AxisymmetricStress, name: str) -> np.ndarray:
-    r"""\|measure\| of a stress field: von Mises, \|σ_z\| or \|σ1\| (over p0)."""
+    r"""\|measure\| of a stress field: von Mises, \|σ_z\| or \|σ1\| (over p0).
+
+    Parameters
+    ----------
+    stress : AxisymmetricStress
+        The field, in any stress unit (over p0 in the finite-element models).
+    name : str
+        "von_mises", "sigma_z" or "max_principal".
+
+    Returns
+    -------
+    ndarray
+        The measure, in the unit of ``stress``.
+    """
     if name == "von_mises":
         return stress.von_mises()
     if name == "sigma_z":
@@ -28,6 +41,24 @@ def smooth_peak(x, y, half_width, degree=4):
 
     A pointwise argmax of a finite-element field sits on element nodes; the fit recovers the
     peak of a flat maximum between them (on the Huber field it is exact to 3e-4 in location).
+
+    Parameters
+    ----------
+    x : array_like
+        Sample positions (any length unit, e.g. units of a).
+    y : array_like
+        Sample values (any unit, e.g. units of p0).
+    half_width : float
+        Half-width of the fit window, in the unit of ``x``.
+    degree : int, optional
+        Degree of the polynomial.
+
+    Returns
+    -------
+    value : float
+        The peak value, in the unit of ``y``.
+    location : float
+        Its position, in the unit of ``x``.
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
     i = int(np.argmax(y))
@@ -42,7 +73,26 @@ def first_crossing(x, y, threshold, *, log_y=True):
     """(x where y first reaches ``threshold``, its step index k): interpolated linearly in
     (log x, log y), or in (log x, y) with ``log_y=False``, between steps k − 1 and k; steps
     where y is nan are skipped. (nan, None) when y stays below; (x[0], 0) when the first step
-    is already at or above the threshold (the caller decides what that means)."""
+    is already at or above the threshold (the caller decides what that means).
+
+    Parameters
+    ----------
+    x : array_like
+        Steps, > 0, ascending (any unit).
+    y : array_like
+        Values at the steps (any unit); nan where not computed.
+    threshold : float
+        The level, in the unit of ``y``.
+    log_y : bool, optional
+        Interpolate in log y (else in y).
+
+    Returns
+    -------
+    x_cross : float
+        The crossing, in the unit of ``x``; nan when never reached.
+    k : int or None
+        Index of the first step at or above the threshold; ``None`` when never reached.
+    """
     x, y = np.asarray(x, float), np.asarray(y, float)
     ok = np.isfinite(y)
     x, y = x[ok], y[ok]
@@ -59,7 +109,22 @@ def first_crossing(x, y, threshold, *, log_y=True):
 
 def fall_depth(depth, values, threshold):
     """The depth beyond which ``values`` stay below ``threshold`` (linear interpolation at the
-    last crossing); ``inf`` when they do not fall below it within the sampled range."""
+    last crossing); ``inf`` when they do not fall below it within the sampled range.
+
+    Parameters
+    ----------
+    depth : array_like
+        Depths, ascending (any length unit, e.g. units of a).
+    values : array_like
+        Values at the depths (any unit, e.g. units of p0).
+    threshold : float
+        The level, in the unit of ``values``.
+
+    Returns
+    -------
+    float
+        The depth, in the unit of ``depth``; inf as above.
+    """
     depth, values = np.asarray(depth, float), np.asarray(values, float)
     above = np.nonzero(values >= threshold)[0]
     if above.size == 0:
@@ -73,7 +138,19 @@ def fall_depth(depth, values, threshold):
 
 @dataclass(frozen=True)
 class Tension:
-    """Largest principal stress σ1 (over p0) of a field, where it sits and what that place is."""
+    """Largest principal stress σ1 (over p0) of a field, where it sits and what that place is.
+
+    Attributes
+    ----------
+    value : float
+        σ1 (nondimensional, units of p0).
+    r : float
+        Its radius (nondimensional, units of a).
+    z : float
+        Its height (nondimensional, units of a).
+    place : str
+        'contact edge', 'inner wall', 'outer surface' or 'interior'.
+    """
 
     value: float
     r: float
@@ -83,7 +160,18 @@ class Tension:
 
 def largest_tension(solution) -> Tension:
     """σ1 at the recovery nodes; the place is 'contact edge' (outer surface within 3 a_c of
-    the pole), 'inner wall' (inner surface) or 'interior'."""
+    the pole), 'inner wall' (inner surface) or 'interior'.
+
+    Parameters
+    ----------
+    solution : ElasticSolution
+        A Hertz load case (nondimensional).
+
+    Returns
+    -------
+    Tension
+        σ1 (units of p0) and its place (units of a).
+    """
     s1 = solution.nodal_field().principal()[:, 0]
     x = solution.problem.scalar_basis.doflocs
     k = int(np.argmax(s1))
