@@ -46,3 +46,61 @@ def test_docs_build_with_warnings_as_errors(tmp_path):
 def _text(page):
     """A built page's text, tags removed (highlighted code is split into spans)."""
     return html.unescape(re.sub(r"<[^>]+>", "", page.read_text(encoding="utf-8")))
+
+
+# --- the docstrings of the physics give the unit of every number --------------------------------
+
+PHYSICS_MODULES = (
+    "flow", "transport", "hertz", "collisions", "population", "packing", "psd", "conveying",
+    "tracking", "fem.contact", "fem.energy", "fem.correction", "fem.depth", "fem.hertz_loading",
+    "fem.meshes", "fem.compression", "fem.stress")
+
+#: A unit in an entry's description: "(m/s)", "(1/(m² s))", "(–)", "(nondimensional, units
+#: of a)", or "in the unit of ``x``" for helpers that keep their input's unit.
+UNIT = re.compile(r"\((?:1/)?\(?(?:m|s|kg|Pa|N|J|rad|K|µm)(?:[²³/\s),;])"
+                  r"|\(–|nondimensional|units of|in the unit of|any (?:length )?unit"
+                  r"|percentage points")
+NUMERIC = re.compile(r"\b(?:float|array_like|ndarray)\b")
+
+
+def _public_functions():
+    import importlib
+    import inspect
+    for name in PHYSICS_MODULES:
+        module = importlib.import_module(f"powderbreak.{name}")
+        for attr, obj in vars(module).items():
+            if (not attr.startswith("_") and inspect.isfunction(obj)
+                    and obj.__module__ == module.__name__):
+                yield f"{name}.{attr}", obj
+
+
+def _signature_names(func):
+    import inspect
+    names = []
+    for p in inspect.signature(func).parameters.values():
+        prefix = {p.VAR_POSITIONAL: "*", p.VAR_KEYWORD: "**"}.get(p.kind, "")
+        names.append(prefix + p.name)
+    return names
+
+
+@pytest.mark.parametrize("name, func", list(_public_functions()), ids=lambda v: v
+                         if isinstance(v, str) else "")
+def test_physics_docstrings_give_units(name, func):
+    """numpydoc reads the docstring (its warnings are errors here); every parameter of the
+    signature has one entry, in order; numbers (float, array) have their unit; so has what
+    the function returns."""
+    from numpydoc.docscrape import FunctionDoc
+    doc = FunctionDoc(func)
+    assert doc["Summary"], f"{name}: no summary line"
+    documented = [p.name for p in doc["Parameters"]]
+    assert documented == _signature_names(func), f"{name}: Parameters do not match the signature"
+    returns = doc["Returns"] or doc["Yields"]
+    import inspect
+    if inspect.signature(func).return_annotation not in (None, "None"):
+        assert returns, f"{name}: no Returns section"
+    for kind, entries in (("parameter", doc["Parameters"]), ("return", returns)):
+        for entry in entries:
+            text = " ".join(entry.desc)
+            assert text.strip(), f"{name}: {kind} {entry.name or entry.type!r} has no description"
+            if NUMERIC.search(entry.type) and not UNIT.search(text):
+                pytest.fail(f"{name}: {kind} {entry.name or entry.type!r} gives no unit: {text!r}")
