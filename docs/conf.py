@@ -48,12 +48,35 @@ myst_heading_anchors = 3
 myst_enable_extensions = []
 
 html_theme = "alabaster"
+html_theme_options = {"page_width": "1180px"}   # the model's formula blocks are wide
 html_title = f"powderbreak {release}"
 html_static_path = []
 html_show_sourcelink = False
 
 
+def _numpydoc_warnings_to_sphinx():
+    """numpydoc reports a docstring it cannot parse (an unknown section, say) as a Python
+    UserWarning, which ``sphinx -W`` does not see; send those to Sphinx's log, so that they
+    fail the build like any other warning."""
+    import warnings
+
+    from sphinx.util import logging
+
+    logger = logging.getLogger("numpydoc")
+    show = warnings.showwarning
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        if "numpydoc" in filename:
+            logger.warning(f"numpydoc: {message}")
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    warnings.filterwarnings("always", category=UserWarning, module="numpydoc")
+    warnings.showwarning = showwarning
+
+
 def setup(app):
+    _numpydoc_warnings_to_sphinx()
     # The README's size-distribution example is a ```csv block; Pygments has no CSV lexer,
     # so it is shown as plain text instead of warning.
     from pygments.lexers.special import TextLexer
