@@ -1,12 +1,15 @@
-"""The documentation builds: Sphinx on docs/ with warnings as errors, as in the README.
+"""The documentation builds, and the docstrings of the physics give their units.
 
-The build runs in a subprocess (Sphinx's own deprecation warnings are not the suite's
-errors), on one process, offline (no intersphinx), into a temporary folder. It imports every
-documented module, so a docstring that numpydoc or docutils cannot read fails here with the
-file and line.
+The build is Sphinx on docs/ with warnings as errors (docs/conf.py says how to run it by
+hand), in a subprocess (Sphinx's own deprecation warnings are not the suite's errors), on one
+process, offline (no intersphinx), into a temporary folder. It imports every documented
+module, so a docstring that numpydoc or docutils cannot read fails here with the file and
+line.
 """
 
 import html
+import importlib
+import inspect
 import re
 import subprocess
 import sys
@@ -64,8 +67,6 @@ NUMERIC = re.compile(r"\b(?:float|array_like|ndarray)\b")
 
 
 def _public_functions():
-    import importlib
-    import inspect
     for name in PHYSICS_MODULES:
         module = importlib.import_module(f"powderbreak.{name}")
         for attr, obj in vars(module).items():
@@ -75,7 +76,6 @@ def _public_functions():
 
 
 def _signature_names(func):
-    import inspect
     names = []
     for p in inspect.signature(func).parameters.values():
         prefix = {p.VAR_POSITIONAL: "*", p.VAR_KEYWORD: "**"}.get(p.kind, "")
@@ -83,8 +83,7 @@ def _signature_names(func):
     return names
 
 
-@pytest.mark.parametrize("name, func", list(_public_functions()), ids=lambda v: v
-                         if isinstance(v, str) else "")
+@pytest.mark.parametrize("name, func", [pytest.param(n, f, id=n) for n, f in _public_functions()])
 def test_physics_docstrings_give_units(name, func):
     """numpydoc reads the docstring (its warnings are errors here); every parameter of the
     signature has one entry, in order; numbers (float, array) have their unit; so has what
@@ -95,7 +94,6 @@ def test_physics_docstrings_give_units(name, func):
     documented = [p.name for p in doc["Parameters"]]
     assert documented == _signature_names(func), f"{name}: Parameters do not match the signature"
     returns = doc["Returns"] or doc["Yields"]
-    import inspect
     if inspect.signature(func).return_annotation not in (None, "None"):
         assert returns, f"{name}: no Returns section"
     for kind, entries in (("parameter", doc["Parameters"]), ("return", returns)):
