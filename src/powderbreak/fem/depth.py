@@ -1,7 +1,7 @@
 r"""The depth check of report §5.2, done for spheres and for hollow particles.
 
 For a solid sphere and hollow spheres of wall t/a, each under the Hertz pressure at several
-a_c/t: the depth below the contact at which von Mises, |σ_z| and |σ1| fall below 10 % and 1 %
+a_c/t: the depth below the contact at which von Mises, \|σ_z\| and \|σ1\| fall below 10 % and 1 %
 of p0, its ratio to t, the largest difference between the hollow and the solid field in the
 contact zone, and the largest tension and where it sits. The report's claim — hollow particles
 may be treated as solid because the stress field is shallow — holds while the hollow field
@@ -28,11 +28,21 @@ THRESHOLDS = (0.1, 0.01)
 
 @dataclass(frozen=True)
 class DepthCase:
-    """One (wall, load) case; lengths over a, stresses over p0.
+    r"""One (wall, load) case; lengths over a, stresses over p0.
 
-    depths[measure][threshold]: depth below the pole where |measure| falls below threshold
-    (inf: not within the wall); difference: max |σ_hollow − σ_solid| in the contact zone
-    (0 for the solid sphere itself); tension: the largest σ1 and its place.
+    Attributes
+    ----------
+    wall_thickness : float or None
+        t/a (–); ``None`` for the solid sphere.
+    contact_radius : float
+        a_c/a (–).
+    depths : dict
+        ``depths[measure][threshold]``: depth below the pole (over a) where \|measure\| falls
+        below threshold (inf: not within the wall).
+    difference : float
+        max \|σ_hollow − σ_solid\| in the contact zone (over p0); 0 for the solid sphere itself.
+    tension : Tension
+        The largest σ1 (over p0) and its place.
     """
 
     wall_thickness: float | None
@@ -52,7 +62,20 @@ class DepthCase:
 
 @dataclass(frozen=True)
 class DepthStudy:
-    """All cases, and per wall the a_c/t at which the solid-sphere assumption stops holding."""
+    """All cases, and per wall the a_c/t at which the solid-sphere assumption stops holding.
+
+    Attributes
+    ----------
+    cases : tuple of DepthCase
+        Every (wall, load) case, the solid sphere's included.
+    tolerance : float
+        Largest hollow–solid difference that still counts as "solid" (nondimensional, units of
+        p0).
+    limits : dict
+        t/a → a_c/t (–) where the difference reaches ``tolerance`` (nan: beyond the range).
+    n_dofs : dict
+        Unknowns of each mesh ("solid" or t/a).
+    """
 
     cases: tuple[DepthCase, ...]
     tolerance: float
@@ -95,7 +118,22 @@ def _components(stress):
 
 def limit_from_differences(ratios, differences, tolerance) -> float:
     """First a_c/t where the difference reaches ``tolerance`` (log-linear interpolation);
-    nan when it stays below within the range, 0 when it is already above at the smallest."""
+    nan when it stays below within the range, 0 when it is already above at the smallest.
+
+    Parameters
+    ----------
+    ratios : array_like
+        a_c/t (–) of the cases, ascending.
+    differences : array_like
+        Largest hollow–solid difference of each (nondimensional, units of p0).
+    tolerance : float
+        The threshold (nondimensional, units of p0).
+
+    Returns
+    -------
+    float
+        The limiting a_c/t (–); nan or 0 as above.
+    """
     limit, k = first_crossing(ratios, differences, tolerance, log_y=False)
     return 0.0 if k == 0 else limit
 
@@ -103,7 +141,32 @@ def limit_from_differences(ratios, differences, tolerance) -> float:
 def run_depth_study(walls=(0.4, 0.2, 0.1, 0.05, 0.02), contact_over_thickness=(0.02, 0.05, 0.1, 0.2),
                     poisson=0.3, *, order=2, support="inertia", tolerance=0.05,
                     progress=lambda it, **kw: it, mesh_options=None) -> DepthStudy:
-    """Run the depth check (module docstring). Lengths over a, stresses over p0."""
+    """Run the depth check (module docstring). Lengths over a, stresses over p0.
+
+    Parameters
+    ----------
+    walls : tuple of float, optional
+        Wall thicknesses t/a (–) of the hollow spheres.
+    contact_over_thickness : tuple of float, optional
+        Loads as a_c/t (–); those with a_c/a > 0.3 are left out.
+    poisson : float, optional
+        Poisson's ratio ν (–).
+    order : int, optional
+        Element order, 1 or 2.
+    support : str, optional
+        "inertia" (one contact) or "compression" (two opposite contacts).
+    tolerance : float, optional
+        Largest hollow–solid difference that counts as "solid" (nondimensional, units of p0).
+    progress : callable, optional
+        Wraps the iterations (a progress bar).
+    mesh_options : dict, optional
+        Options of :func:`~powderbreak.fem.meshes.sphere_section`.
+
+    Returns
+    -------
+    DepthStudy
+        The cases and the limit per wall (nondimensional).
+    """
     mesh_options = mesh_options or {}
     section = SUPPORTS[support]
     loads = {t: tuple(x * t for x in contact_over_thickness if x * t <= 0.3) for t in walls}
@@ -141,7 +204,22 @@ def run_depth_study(walls=(0.4, 0.2, 0.1, 0.05, 0.02), contact_over_thickness=(0
 
 def verdict(study: DepthStudy, real_contact_radius: float | None = None,
             real_wall: float | None = None) -> list[str]:
-    """Sentences on the report's claim that hollow particles may be modelled as solid."""
+    """Sentences on the report's claim that hollow particles may be modelled as solid.
+
+    Parameters
+    ----------
+    study : DepthStudy
+        The depth study.
+    real_contact_radius : float, optional
+        a_c/a (–) of the scene's particles at failure.
+    real_wall : float, optional
+        t/a (–) of the scene's particles; one of the study's walls.
+
+    Returns
+    -------
+    list of str
+        One sentence per finding.
+    """
     out = []
     tol = f"{100 * study.tolerance:g} % of p0"
     for t in study.walls():
