@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from .parameters import (Bend, ConveyingConditions, ConveyingLine, Gas, Material,
-                         ParameterSet, ParticleStructure, StraightRun, Wall)
+                         ParameterSet, ParticleStructure, Powder, StraightRun, Wall)
 from .registry import Registry
 
 PARAMETER_SETS: Registry[ParameterSet] = Registry("parameter set")
@@ -18,6 +18,36 @@ _FRICTION = ("assumption: μ_w = 0.3, a typical particle–steel Coulomb coeffic
 CITATION = ("Richardson, Cooker, Delaney, Hanley, Hjorth, Mackey, Mason, Mitchell & "
             "O'Sullivan, 'Particle Impact Analysis of Bulk Powder During Pneumatic Conveyance', "
             "70th European Study Group with Industry (ESGI 70), MACSI, Limerick")
+
+#: The powder of both sets: spray-dried formula, what the bulk density needs (docs/model.md §8).
+SPRAY_DRIED_POWDER = Powder(solid_density=1450.0, occluded_air=2e-4, monosized_packing=0.30,
+                            residual_packing=0.64, compaction_index=4.1, cohesion_m=1.0,
+                            cohesion_n=0.25)
+_SPEC = "the worked example of the specification (MODEL.md §8)"
+_POWDER_SOURCES = {
+    "powder.solid_density": "assumption: 1450 kg/m³, " + _SPEC + ", for the air-free solid of "
+                            "spray-dried milk powder (the density of the air-free solids of GEA "
+                            "Niro method A 11); not measured for this powder",
+    "powder.occluded_air": "assumption: 20 mL/100 g (2e-4 m³/kg), " + _SPEC + "; occluded air "
+                           "as GEA Niro method A 11 defines it, the volume of the particles less "
+                           "that of their air-free solid. With ρ_s: ρ_p,0 = 1/(1/ρ_s + v_oa) = "
+                           "1124 kg/m³",
+    "powder.monosized_packing": "assumption: φ0 = 0.30 for one size (ρ_b = φ0ρ_p,0 = 337 "
+                                "kg/m³; a lognormal inlet of d50 = 200 µm, σ_g = 1.6 packs at "
+                                "φ = 0.335, 377 kg/m³); φ counts the open pores of the agglomerates as "
+                                "voids, hence far below the 0.64 of solid spheres",
+    "powder.residual_packing": "assumption: β = 0.64, the random close packing of equal spheres "
+                               "(Scott & Kilgour, J. Phys. D 2 (1969) 863); de Larrard measures "
+                               "β of each class",
+    "powder.compaction_index": "de Larrard, Concrete Mixture Proportioning, E & FN Spon (1999): "
+                               "K = 4.1 for a poured packing (4.75 vibrated)",
+    "powder.cohesion_m": "assumption: m = 1, illustrative, in the form of Yu et al., Powder "
+                         "Technol. 130 (2003) 70 (fitted per powder there); used with "
+                         "bulk_density.cohesion = true only",
+    "powder.cohesion_n": "assumption: n = 0.25, illustrative, in the form of Yu et al., Powder "
+                         "Technol. 130 (2003) 70 (fitted per powder there); used with "
+                         "bulk_density.cohesion = true only",
+}
 
 PARAMETER_SETS.register("report_table3", ParameterSet(
     name="report_table3",
@@ -32,12 +62,17 @@ PARAMETER_SETS.register("report_table3", ParameterSet(
         StraightRun(10.0), Bend(1.0, math.pi / 2), StraightRun(10.0), Bend(1.0, math.pi / 2),
         StraightRun(5.0)), wall=Wall()),
     conditions=ConveyingConditions(particle_speed=0.75, air_speed=3.0, mass_loading=0.625),
+    powder=SPRAY_DRIED_POWDER,
     particle_radius_range=(5e-6, 5e-4),
     sources={
         "material.young_modulus": _REPORT + " (lactose, its ref. [10])",
         "material.poisson_ratio": _REPORT,
         "material.contact_yield_stress": _REPORT,
-        "material.density": _REPORT + ": 250–350 kg/m³, mid value",
+        "material.density": _REPORT + ": 250–350 kg/m³, mid value; the envelope density the "
+                            "transport and collisions weigh, kept as the report states it. It "
+                            "is not the particle density of the bulk density, powder."
+                            "particle_density = 1124 kg/m³, and lies below the inlet bulk "
+                            "density (docs/model.md §1)",
         "material.restitution": _REPORT,
         "structure": "report §1: hollow particles, wall one fifth of the diameter (t/a = 0.4)",
         "gas": "air at about 20 °C (report §2 takes the viscosity of air)",
@@ -51,6 +86,7 @@ PARAMETER_SETS.register("report_table3", ParameterSet(
                                    "(μ = φ_s ρ_p v_p/(ρ_g W̄))",
         "conditions.air_speed": "report §2: Re ≈ 2e4 for air, i.e. a mean speed of about 3 m/s",
         "particle_radius_range": _REPORT + " (a_0)",
+        **_POWDER_SOURCES,
     },
 ))
 
@@ -73,13 +109,16 @@ PARAMETER_SETS.register("infant_formula_agglomerates", ParameterSet(
         StraightRun(5.0), Bend(0.5, math.pi / 2), StraightRun(5.0), Bend(0.5, math.pi / 2),
         StraightRun(5.0), Bend(0.5, math.pi / 2), StraightRun(5.0)), wall=Wall()),
     conditions=ConveyingConditions(particle_speed=None, air_speed=25.0, mass_loading=2.0),
+    powder=SPRAY_DRIED_POWDER,
     particle_radius_range=(5e-6, 5e-4),
     sources={
         "material.young_modulus": _REPORT + " (lactose, its ref. [10]): the solid",
         "material.poisson_ratio": _REPORT,
         "material.contact_yield_stress": _REPORT + " (yield of the contact: restitution)",
-        "material.density": "1/(1/ρ_s + v_oa) with ρ_s = 1450 kg/m³ and 20 mL/100 g occluded "
-                            "air (docs/model.md §8), the particle density the bulk density uses",
+        "material.density": "1124 kg/m³ = powder.particle_density, 1/(1/ρ_s + v_oa) with ρ_s = "
+                            "1450 kg/m³ and 20 mL/100 g occluded air (docs/model.md §8): the "
+                            "envelope density taken equal to the particle density of the bulk "
+                            "density (agglomerates without open pores)",
         "material.restitution": _REPORT,
         "material.fracture_strength": _AGG + ": 2 MPa, a peak contact pressure at failure of "
                                       "0.2 E* (strain at failure ≈ 8 %), beyond Hertz's small "
@@ -98,5 +137,6 @@ PARAMETER_SETS.register("infant_formula_agglomerates", ParameterSet(
         "conditions.air_speed": "25 m/s, inside the 15–38 m/s of the published conveying trials",
         "conditions.mass_loading": "assumption: μ = 2, dilute phase",
         "particle_radius_range": _REPORT + " (a_0)",
+        **_POWDER_SOURCES,
     },
 ))

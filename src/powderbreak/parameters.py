@@ -51,7 +51,10 @@ class Material:
     poisson_ratio : Poisson's ratio ν (–), in (−1, 0.5).
     contact_yield_stress : contact yield stress σ_y (Pa), > 0: the peak Hertz pressure at which
         the contact yields (Table 3's σ_f). It sets the yield velocity of the restitution model.
-    density : particle envelope density ρ_p (kg/m³), > 0.
+    density : envelope density ρ_p (kg/m³) of a particle in motion, > 0: its mass over the
+        volume inside its outer surface (open pores of an agglomerate and occluded air
+        included), what drag, wall impacts and collisions weigh. Not the particle density of
+        the bulk density, :attr:`Powder.particle_density` (solid with its occluded air only).
     restitution : normal coefficient of restitution e (–), in [0, 1] (Table 3: 0.2); the
         rebound of the bend-impact model.
     fracture_strength : the stress (Pa) at which the particle fractures under the scene's
@@ -127,6 +130,89 @@ class Wall:
         """E/(1 − ν²) (Pa), the wall's share of the particle–wall E* (5.3)."""
         from .hertz import plane_strain_modulus
         return float(plane_strain_modulus(self.young_modulus, self.poisson_ratio))
+
+
+#: the densest packing of equal spheres, π/√18 (Kepler; Hales 2005): a packing fraction above
+#: it is refused
+DENSEST_PACKING = 0.74
+
+
+def _in_range(lower, upper, why, lower_open=True, upper_open=False):
+    """A check of a finite number in (lower, upper] (ends as given) whose message names the
+    field, the value, the allowed range and why the range is what it is."""
+    def check(field_, value):
+        try:
+            return check_real(field_, value, lower=lower, upper=upper, lower_open=lower_open,
+                              upper_open=upper_open)
+        except ParameterError as exc:
+            raise ParameterError(f"{exc} ({why})") from None
+    return check
+
+
+@dataclass(frozen=True)
+class Powder:
+    """What the bulk density needs of the powder: the densities of its particles and how they
+    pack (docs/model.md §8). Three densities are told apart:
+
+    - the **solid (skeletal) density** ρ_s, of the matter the particles are made of, with no
+      air at all (``solid_density``);
+    - the **particle density** ρ_p,0 = 1/(1/ρ_s + v_oa) of an unbroken particle: the solid
+      with the air occluded in its vacuoles, no open pores (:attr:`particle_density`; the
+      dairy industry's "particle density", GEA Niro method A 11). The bulk density is
+      ρ_b = φ ρ_p with φ the volume fraction such particles fill, and breaking a particle
+      releases its occluded air (:func:`powderbreak.packing.particle_density`);
+    - the **envelope density** of a moving particle or agglomerate, open pores included:
+      :attr:`Material.density`, which the transport and the collisions weigh. It is a
+      different quantity and may differ (report Table 3's 300 kg/m³ against ρ_p,0 =
+      1124 kg/m³ here).
+
+    Attributes
+    ----------
+    solid_density : ρ_s (kg/m³), in (0, 2.3e4]: the skeletal (true) density of the solid.
+    occluded_air : v_oa (m³/kg), in [0, 0.01]: the volume of the air occluded inside the
+        particles per mass of powder (GEA Niro A 11: the volume of the particles less that
+        of the air-free solid; 20 mL/100 g = 2e-4 m³/kg).
+    monosized_packing : φ0 (–), in (0, 0.74]: the packing fraction of one size of these
+        particles, of the linear (Yu, Zou & Standish) and Ouchiyama–Tanaka models.
+    residual_packing : β (–), in (0, 0.74]: de Larrard's residual packing of each class.
+    compaction_index : K (–), in (0, 100]: de Larrard's compaction index of the packing
+        state (4.1 poured, 4.75 vibrated).
+    cohesion_m, cohesion_n : m in (0, 100] and n in (0, 10] (–) of the cohesion correction
+        ε = ε0 + (1 − ε0) exp(−m Bo^{−n}) (Yu et al. 2003), used where the bulk-density stage
+        applies it.
+    """
+
+    solid_density: float
+    occluded_air: float
+    monosized_packing: float
+    residual_packing: float
+    compaction_index: float
+    cohesion_m: float
+    cohesion_n: float
+
+    def __post_init__(self):
+        packing = _in_range(0.0, DENSEST_PACKING, "0.74 is the densest packing of equal "
+                            "spheres, π/√18")
+        _check_fields(
+            self,
+            solid_density=_in_range(0.0, DENSEST_SOLID, "2.3e4 kg/m³ is osmium, the densest "
+                                    "solid"),
+            occluded_air=_in_range(0.0, 1e-2, "0.01 m³/kg is 1000 mL/100 g, far above any spray-dried "
+                                   "powder", lower_open=False),
+            monosized_packing=packing,
+            residual_packing=packing,
+            compaction_index=_in_range(0.0, 100.0, "de Larrard's K: 4.1 poured, 4.75 vibrated; "
+                                       "large K tends to the virtual packing"),
+            cohesion_m=_in_range(0.0, 100.0, "the factor m of exp(−m Bo^−n)"),
+            cohesion_n=_in_range(0.0, 10.0, "the exponent n of exp(−m Bo^−n)"),
+        )
+
+    @property
+    def particle_density(self) -> float:
+        """ρ_p,0 = 1/(1/ρ_s + v_oa) (kg/m³): an unbroken particle, solid with its occluded
+        air (class docstring); what the bulk density multiplies at the inlet."""
+        from .packing import particle_density
+        return float(particle_density(self.solid_density, self.occluded_air))
 
 
 STRUCTURE_KINDS = ("solid", "hollow")
@@ -303,8 +389,11 @@ class ConveyingConditions:
 class ParameterSet:
     """A named, sourced collection of every parameter a scene needs.
 
-    ``particle_radius_range`` (m) is the range of radii the set describes (Table 3: a_0);
-    ``sources`` maps a dotted field path to where its value comes from.
+    ``material`` is what a particle is made of and how it deforms and moves (its envelope
+    density included), ``powder`` what the bulk density needs (the solid density, the occluded
+    air and the packing); ``particle_radius_range`` (m) is the range of radii the set
+    describes (Table 3: a_0); ``sources`` maps a dotted field path to where its value comes
+    from.
     """
 
     name: str
@@ -314,6 +403,7 @@ class ParameterSet:
     gas: Gas
     line: ConveyingLine
     conditions: ConveyingConditions
+    powder: Powder
     particle_radius_range: tuple[float, float]
     sources: dict = field(default_factory=dict, hash=False, compare=False)
 
@@ -325,6 +415,8 @@ class ParameterSet:
             raise ParameterError(f"ParameterSet.particle_radius_range = ({lo:g}, {hi:g}): "
                                  "the first entry must not exceed the second")
         object.__setattr__(self, "particle_radius_range", (lo, hi))
+        if not isinstance(self.powder, Powder):
+            raise ParameterError(f"ParameterSet.powder = {self.powder!r}: expected a Powder")
 
 
 # Units of every scalar field, for reports and scene messages; one place only.
@@ -334,13 +426,15 @@ UNITS = {
     "viscosity": "Pa s", "pipe_radius": "m", "length": "m", "curvature_radius": "m",
     "angle": "rad", "particle_speed": "m/s", "air_speed": "m/s", "fracture_strength": "Pa",
     "agglomerate_modulus": "Pa", "friction": "–", "mass_loading": "–", "solids_mass_flow": "kg/s",
+    "solid_density": "kg/m³", "occluded_air": "m³/kg", "monosized_packing": "–",
+    "residual_packing": "–", "compaction_index": "–", "cohesion_m": "–", "cohesion_n": "–",
 }
 
 
 def flatten(params: ParameterSet) -> list[tuple[str, object, str, str]]:
     """Rows (path, value, unit, source) describing every scalar input of a parameter set."""
     rows = []
-    for group in ("material", "structure", "gas", "conditions"):
+    for group in ("material", "structure", "gas", "conditions", "powder"):
         obj = getattr(params, group)
         for f in fields(obj):
             path = f"{group}.{f.name}"

@@ -16,7 +16,8 @@ import numpy as np
 
 
 #: groups of a ParameterSet a stage may read
-PARAMETER_GROUPS = ("material", "structure", "gas", "line", "conditions", "particle_radius_range")
+PARAMETER_GROUPS = ("material", "structure", "gas", "line", "conditions", "powder",
+                    "particle_radius_range")
 
 
 class UndeclaredParameters:

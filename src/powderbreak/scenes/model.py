@@ -11,10 +11,11 @@ suggesting a close match)::
 
     [parameters]                     # a named parameter set, with overrides
     set = "report_table3"
-    material.poisson_ratio = 0.3     # any field of material, structure, gas, conditions
+    material.poisson_ratio = 0.3     # any field of material, structure, gas, conditions, powder
     conditions.particle_speed = "computed"   # or a number (m/s) that fixes it
     line.pipe_radius = 0.05
     line.wall.young_modulus = 193e9  # the pipe wall (default stainless steel)
+    powder.solid_density = 1450.0    # what the bulk density needs: densities and packing
     [[parameters.line.segments]]     # replaces the whole line layout when given
     kind = "bend"                    # "straight" (length) or "bend" (curvature_radius, angle_deg)
     curvature_radius = 1.0
@@ -46,10 +47,10 @@ from .._validate import check_choice, check_real, close_matches
 from ..errors import ParameterError, SceneError
 from ..parameter_sets import PARAMETER_SETS
 from ..parameters import (Bend, ConveyingConditions, ConveyingLine, Gas, Material,
-                          ParameterSet, ParticleStructure, StraightRun, Wall)
+                          ParameterSet, ParticleStructure, Powder, StraightRun, Wall)
 
 _GROUPS = {"material": Material, "structure": ParticleStructure, "gas": Gas,
-           "conditions": ConveyingConditions}
+           "conditions": ConveyingConditions, "powder": Powder}
 
 
 @dataclass(frozen=True)
