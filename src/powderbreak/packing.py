@@ -4,7 +4,8 @@ r"""Packing fraction of a size distribution and the bulk density (docs/model.md 
 particles hold occluded air, ρ_p = 1/(1/ρ_s + v_oa); a broken hollow particle releases it, so
 with a broken volume fraction f_b, ρ_p = 1/((1 − f_b)/ρ_p,0 + f_b/ρ_s).
 
-Models (a registry):
+Models, a registry of :class:`PackingModel` (the plain function, the fractions it takes and
+the fields of the powder, :class:`~powderbreak.parameters.Powder`, its parameters come from):
 
 * ``linear`` (the default): the linear packing model of Yu, Zou & Standish, Ind. Eng. Chem.
   Res. 35 (1996) 3730 (after Westman 1936; Yu & Standish 1991). Sizes d_1 > d_2 > …,
@@ -32,15 +33,42 @@ Technol. 130 (2003) 70), Bo the van der Waals force over the weight.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ._validate import check_positive, check_real
+from ._validate import check_choice, check_positive, check_real
 from .errors import ParameterError, ValidityWarning
 from .registry import Registry
 
-PACKING_MODELS: Registry = Registry("packing model")
+
+
+@dataclass(frozen=True)
+class PackingModel:
+    """A registered packing model: its plain ``function`` φ(diameters, fractions,
+    **parameters); the ``fractions`` it takes ("volume" or "number"); ``powder_fields``, the
+    field of the powder (:class:`~powderbreak.parameters.Powder`) each keyword parameter is
+    (keyword → field name); ``furnas_checked``: its result is compared with the Furnas bounds
+    and warned where it exceeds them (a model known to break them); ``title`` for messages."""
+
+    function: Callable[..., float]
+    fractions: str = "volume"
+    powder_fields: Mapping[str, str] = field(default_factory=dict)
+    furnas_checked: bool = False
+    title: str = ""
+
+    def __post_init__(self):
+        check_choice("PackingModel.fractions", self.fractions, ("volume", "number"))
+
+    def parameters(self, powder) -> dict:
+        """The keyword parameters of :attr:`function` from a powder (any object with the
+        fields named in :attr:`powder_fields`)."""
+        return {keyword: getattr(powder, name) for keyword, name in self.powder_fields.items()}
+
+
+PACKING_MODELS: Registry[PackingModel] = Registry("packing model")
 
 
 def _fractions(diameters, fractions):
@@ -63,7 +91,6 @@ def _occupation(r):
     return (1 - r) ** 2 + 0.4 * r * (1 - r) ** 3.7
 
 
-@PACKING_MODELS.register("linear")
 def linear_packing(diameters, volume_fractions, monosized=0.6):
     """φ of the linear packing model (module docstring); ``monosized`` φ0 (one value, or one
     per class) in (0, 1). One size gives φ0; volume fractions in."""
@@ -106,7 +133,6 @@ def furnas_bounds(model, diameters, volume_fractions, **options):
     return bound
 
 
-@PACKING_MODELS.register("ouchiyama_tanaka")
 def ouchiyama_tanaka(diameters, number_fractions, monosized=0.6):
     """φ of spheres with number fractions f_i, Ouchiyama & Tanaka (1984):
 
@@ -146,7 +172,6 @@ def virtual_packing(diameters, volume_fractions, residual=0.64):
     return float(gam.min()), d, y, beta, gam
 
 
-@PACKING_MODELS.register("de_larrard")
 def compressible_packing(diameters, volume_fractions, residual=0.64, compaction=4.1):
     """φ of de Larrard's compressible packing model: K = Σ (y_i/β_i)/(1/φ − 1/γ_i)."""
     K = check_positive("compaction", compaction)
@@ -158,29 +183,40 @@ def compressible_packing(diameters, volume_fractions, residual=0.64, compaction=
     return float(brentq(index, 1e-6, gamma * (1 - 1e-12), xtol=1e-14))
 
 
-#: Models that take number fractions; the others take volume fractions.
-NUMBER_BASED = ("ouchiyama_tanaka",)
+PACKING_MODELS.register("linear", PackingModel(
+    linear_packing, "volume", {"monosized": "monosized_packing"},
+    title="the linear packing model"))
+PACKING_MODELS.register("ouchiyama_tanaka", PackingModel(
+    ouchiyama_tanaka, "number", {"monosized": "monosized_packing"}, furnas_checked=True,
+    title="Ouchiyama–Tanaka"))
+PACKING_MODELS.register("de_larrard", PackingModel(
+    compressible_packing, "volume", {"residual": "residual_packing",
+                                     "compaction": "compaction_index"},
+    title="de Larrard's compressible packing model"))
 
 
 def packing_fraction(model, diameters, fractions, *, volume=False, **options):
-    """φ by model name; number fractions in (``volume=True``: volume fractions), converted to
-    what the model takes. Ouchiyama–Tanaka warns :class:`~powderbreak.errors.ValidityWarning`
-    where its result breaks the Furnas bounds."""
+    """φ of the registered ``model`` (a name of :data:`PACKING_MODELS`); number fractions in
+    (``volume=True``: volume fractions), converted to what the model takes; ``options`` are
+    its keyword parameters. A model that breaks the Furnas bounds (Ouchiyama–Tanaka) warns
+    :class:`~powderbreak.errors.ValidityWarning` where its result exceeds them."""
     d, f = _fractions(diameters, fractions)
-    func = PACKING_MODELS[model]
-    if model in NUMBER_BASED:
-        number = f / d**3 if volume else f
-        phi = func(d, number, **options)
-        if len(d) > 1:
-            y = number * d**3
-            bound = furnas_bounds("linear", d, y / y.sum(), **options)
-            if phi > bound * (1 + 1e-9):
-                warnings.warn(f"Ouchiyama–Tanaka gives φ = {phi:.4g} above the Furnas bound "
-                              f"{bound:.4g} of this mixture (its published form fails at large "
-                              "size ratios); use packing_model = 'linear'", ValidityWarning,
-                              stacklevel=2)
-        return phi
-    return func(d, f if volume else f * d**3, **options)
+    spec = PACKING_MODELS[model]
+    by_number = spec.fractions == "number"
+    if by_number:
+        given = f / d**3 if volume else f
+    else:
+        given = f if volume else f * d**3
+    phi = spec.function(d, given, **options)
+    if spec.furnas_checked and len(d) > 1:
+        y = given * d**3 if by_number else given
+        bound = furnas_bounds("linear", d, y / y.sum(), **options)
+        if phi > bound * (1 + 1e-9):
+            warnings.warn(f"{spec.title} gives φ = {phi:.4g} above the Furnas bound "
+                          f"{bound:.4g} of this mixture (its published form fails at large "
+                          "size ratios); use packing_model = 'linear'", ValidityWarning,
+                          stacklevel=2)
+    return phi
 
 
 def particle_density(solid_density, occluded_air, broken_fraction=0.0):

@@ -167,3 +167,28 @@ def test_binary_maximum_against_mcgeary_and_the_size_ratio_trend():
             assert phi.max() == pytest.approx(0.86, abs=0.01)
             assert yc[np.argmax(phi)] == pytest.approx(0.70, abs=0.05)
     assert np.all(np.diff(maxima) < 0) and maxima[-1] == pytest.approx(0.625, rel=1e-12)
+
+
+def test_every_packing_model_is_a_plain_function_bound_to_powder_fields():
+    """The registry holds each model's plain function and the powder fields of its keyword
+    parameters: every field exists, every keyword is the function's, and φ by name equals the
+    function called with the powder's values."""
+    import dataclasses
+    import inspect
+    import warnings
+
+    from powderbreak.errors import ValidityWarning
+    from powderbreak.parameter_sets import SPRAY_DRIED_POWDER
+    fields = {f.name for f in dataclasses.fields(SPRAY_DRIED_POWDER)}
+    d, x = np.array([4e-4, 1e-4, 2e-5]), np.array([0.5, 0.3, 0.2])
+    assert set(pk.PACKING_MODELS) == {"linear", "ouchiyama_tanaka", "de_larrard"}
+    for name, model in pk.PACKING_MODELS.items():
+        assert inspect.isfunction(model.function)
+        assert set(model.powder_fields.values()) <= fields, name
+        assert set(model.powder_fields) <= set(inspect.signature(model.function).parameters)
+        kw = model.parameters(SPRAY_DRIED_POWDER)
+        given = x / d**3 if model.fractions == "number" else x
+        with warnings.catch_warnings():     # Ouchiyama–Tanaka breaks the bound here: flagged
+            warnings.simplefilter("ignore", ValidityWarning)
+            phi = pk.packing_fraction(name, d, x, volume=True, **kw)
+        assert phi == pytest.approx(model.function(d, given / given.sum(), **kw), rel=1e-14)
