@@ -11,7 +11,7 @@ import pytest
 
 from powderbreak.cli import main
 from powderbreak.parameters import (ConveyingConditions, Gas, Material, ParticleStructure,
-                                    Wall)
+                                    Powder, Wall)
 from powderbreak.stages import STAGES
 
 HEAD = 'outputs = ["critical_energy"]\nfigures = false\n[sizes]\ncount = 5\n'
@@ -29,7 +29,7 @@ def _parameter_cases():
     """(scene text, key the error must name) for every numeric field of every group."""
     cases = []
     groups = {"material": Material, "structure": ParticleStructure, "gas": Gas,
-              "conditions": ConveyingConditions}
+              "conditions": ConveyingConditions, "powder": Powder}
     for group, cls in groups.items():
         for name in _numeric(cls):
             cases.append((f"[parameters.{group}]\n{name} = {{v}}\n", f"{group}.{name}"))
@@ -66,11 +66,14 @@ CASES = _parameter_cases() + _option_cases()
 
 
 def test_the_generated_classes_cover_the_package():
-    # every stage with numeric options, and every parameter group, is represented
-    assert len(_option_cases()) >= 40 and len(_parameter_cases()) >= 25
+    # every stage with numeric options, and every parameter group, is represented (the
+    # bulk density's numbers are the powder group's)
+    assert len(_option_cases()) >= 33 and len(_parameter_cases()) >= 32
     assert {c[1].split(".")[0] for c in _option_cases()} >= {"drift", "fracture_rate",
                                                              "line_transport", "psd_evolution",
-                                                             "bulk_density", "fem_stress"}
+                                                             "fem_stress"}
+    assert {c[1].split(".")[0] for c in _parameter_cases()} >= {"material", "structure", "gas",
+                                                                "conditions", "powder"}
 
 
 def _one_line_error(capsys, code, expect_exit=2):
@@ -98,9 +101,11 @@ def test_every_numeric_input_at_an_extreme_is_refused_naming_it(template, key, v
 
 def test_nan_never_reaches_a_report_from_inputs_inside_the_bounds(tmp_path, capsys):
     """The two inputs that once gave nan with exit 0 (hertz.reference_radius,
-    bulk_density.cohesion_n) at their largest allowed values: finite results or a refusal."""
+    bulk_density.cohesion_n, now powder.cohesion_n) at their largest allowed values: finite
+    results or a refusal."""
     import json
-    for text in ("[hertz]\nreference_radius = 0.1\n", "[bulk_density]\ncohesion_n = 10.0\n"):
+    for text in ("[hertz]\nreference_radius = 0.1\n",
+                 "[bulk_density]\ncohesion = true\n[parameters.powder]\ncohesion_n = 10.0\n"):
         path = tmp_path / "s.toml"
         path.write_text(HEAD.replace('["critical_energy"]', '["bulk_density"]') + text,
                         encoding="utf-8")

@@ -139,3 +139,30 @@ def test_keys_follow_what_a_stage_reads():
     same = {n for n in a if a[n] == b[n]}
     assert {"hertz", "corrected_energy", "inlet_psd"} <= same
     assert {"flow", "line_transport", "fracture_rate"}.isdisjoint(same)
+
+
+def test_a_powder_field_changes_the_bulk_density_key_only():
+    """The bulk-density stage declares the powder group (and nothing else of the parameter
+    set): changing any powder field changes its key and no other stage's, and changing a
+    parameter it does not read (the envelope density) keeps its key."""
+    import dataclasses as dc
+
+    from powderbreak.pipeline.runner import stage_keys
+    from powderbreak.pipeline.stage import declared
+    assert declared(STAGES["bulk_density"]) == {"powder": None}
+    assert all("powder" not in declared(s) for n, s in STAGES.items() if n != "bulk_density")
+    base = 'outputs = ["bulk_density"]\n'
+    scene = parse_scene(base)
+    keys = stage_keys(scene)
+    assert len(keys) > 5 and "bulk_density" in keys
+    for f in dc.fields(scene.parameters.powder):
+        value = getattr(scene.parameters.powder, f.name)
+        changed = stage_keys(parse_scene(f"{base}[parameters.powder]\n{f.name} = {value * 0.9!r}\n"))
+        assert changed["bulk_density"] != keys["bulk_density"], f.name
+        assert {n: k for n, k in changed.items() if n != "bulk_density"} == \
+            {n: k for n, k in keys.items() if n != "bulk_density"}, f.name
+    heavier = stage_keys(parse_scene(base + "[parameters.material]\ndensity = 310.0\n"))
+    assert heavier["bulk_density"] != keys["bulk_density"]     # through its upstream keys
+    assert heavier["bulk_density"] == cache_key(
+        STAGES["bulk_density"], scene.parameters, scene.options["bulk_density"],
+        scene.sizes.radii(), sorted({heavier["psd_evolution"]}))

@@ -1,5 +1,6 @@
 """Scene parsing: the bad-scene corpus, built-in scenes, overrides and defaults."""
 
+import dataclasses
 import math
 import re
 from pathlib import Path
@@ -148,3 +149,36 @@ def test_a_size_file_is_read_from_the_scene_folder_and_its_content_keys_the_cach
     uncached = run_scene(load_scene(study / "scene.toml"), use_cache=False, progress=False,
                          write=False)
     assert d50(uncached) == d50(edited)
+
+
+def test_old_bulk_density_options_say_where_they_moved():
+    """Every former option of the bulk-density stage that is a property of the powder now is
+    an error naming the old key, its new place and the line to write there; writing that line
+    in [parameters.powder] gives the same value."""
+    from powderbreak.parameter_sets import PARAMETER_SETS
+    from powderbreak.stages.bulk_density import MOVED_OPTIONS
+    powder = PARAMETER_SETS["report_table3"].powder
+    assert set(MOVED_OPTIONS) == {f.name for f in dataclasses.fields(powder)}
+    for old, new in MOVED_OPTIONS.items():
+        value = getattr(powder, old) * 0.9
+        with pytest.raises(SceneError) as err:
+            parse_scene(f'outputs = ["bulk_density"]\n[bulk_density]\n{old} = {value!r}\n')
+        msg = str(err.value)
+        assert msg.startswith(f"bulk_density.{old}: no longer an option") and new in msg, msg
+        line = re.search(r"write `(.+?)` in a \[(.+?)\] table", msg)
+        assert line and line.group(2) == "parameters.powder", msg
+        scene = parse_scene(f'outputs = ["bulk_density"]\n[{line.group(2)}]\n{line.group(1)}\n')
+        assert getattr(scene.parameters.powder, old) == value
+    with pytest.raises(SceneError, match=r"bulk_density.cohesion_m: no longer an option.*"
+                                         r"parameters.powder.cohesion_m"):
+        parse_scene('outputs = ["flow"]\nbulk_density.cohesion_m = 2.0\n')   # even unplanned
+
+
+def test_powder_overrides_reach_the_parameter_set():
+    scene = parse_scene('outputs = ["bulk_density"]\n[parameters]\nset = "report_table3"\n'
+                        'powder.solid_density = 1500.0\npowder.occluded_air = 1e-4\n')
+    p = scene.parameters.powder
+    assert (p.solid_density, p.occluded_air, p.monosized_packing) == (1500.0, 1e-4, 0.30)
+    with pytest.raises(SceneError, match=r"parameters.powder.occluded_air = -1e-05: allowed "
+                                         r"range \[0, 0.01\]"):
+        parse_scene('outputs = ["bulk_density"]\n[parameters.powder]\noccluded_air = -1e-5\n')

@@ -63,12 +63,12 @@ def test_a_failing_variant_is_reported_and_the_rest_complete(tmp_path, monkeypat
     stage = STAGES["bulk_density"]
 
     def fails_at_20(ctx):           # a computation that fails for one variant only
-        if ctx.options.cohesion_n == 2.0:
+        if ctx.params.powder.cohesion_n == 2.0:
             raise FloatingPointError("overflow in the packing model")
         return stage.run(ctx)
     monkeypatch.setitem(STAGES._items, "bulk_density", dataclasses.replace(stage, run=fails_at_20))
     scene = parse_scene(LINE)
-    result = run_sweep(scene, {"bulk_density.cohesion_n": [1.0, 2.0]}, [OUT[0]],
+    result = run_sweep(scene, {"parameters.powder.cohesion_n": [1.0, 2.0]}, [OUT[0]],
                        cache_dir=tmp_path)
     assert [bool(r["error"]) for r in result.rows] == [False, True]
     assert "overflow in the packing model" in result.rows[1]["error"]

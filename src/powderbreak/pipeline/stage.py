@@ -208,6 +208,10 @@ class Stage:
     #: what ``sweep --output`` accepts, checked before a sweep runs; a run reporting a
     #: quantity outside them is an error
     quantities: tuple[str, ...] = ()
+    #: options the stage once had that are set elsewhere now: old option name → the key path
+    #: where it is set (e.g. "parameters.powder.solid_density"); a scene that still sets one
+    #: is an error saying where it moved
+    moved_options: Mapping[str, str] = field(default_factory=dict, hash=False, compare=False)
 
     def reports(self, quantity: str) -> bool:
         """Whether ``quantity`` is one of the declared :attr:`quantities`."""

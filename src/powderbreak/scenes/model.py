@@ -160,7 +160,8 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
     overrides = _typed(data.get("parameters", {}), dict, "parameters")
     params = _parameters(overrides)
     sizes = _sizes(_typed(data.get("sizes", {}), dict, "sizes"), params)
-    options = {s: _options(stages[s].options, _typed(data.get(s, {}), dict, s), s)
+    options = {s: _options(stages[s].options, _typed(data.get(s, {}), dict, s), s,
+                           moved=stages[s].moved_options)
                for s in stages}
     options = {s: _resolve_files(o, s, base_dir, data) for s, o in options.items()}
     _sweep(_typed(data.get("sweep", {}), dict, "sweep"))
@@ -425,9 +426,32 @@ def _resolve_files(options, stage, base_dir: Path, data: dict):
     return dataclasses.replace(options, **changes) if changes else options
 
 
-def _options(cls, table: dict, path: str):
+def _toml_value(value) -> str:
+    """A scalar as TOML writes it (for messages that show the line to write)."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(value)
+
+
+def _moved(table: dict, moved, path: str) -> None:
+    """An option the stage no longer has (``Stage.moved_options``): say where it is set now,
+    with the line to write there."""
+    for key, value in table.items():
+        if key in moved:
+            group, _, name = moved[key].rpartition(".")
+            why = (f" (a property of the {group.rpartition('.')[2]}, not a modelling choice)"
+                   if group.startswith("parameters.") else "")
+            raise SceneError(f"{path}.{key}: no longer an option of [{path}]; it is "
+                             f"{moved[key]} now{why}: write `{name} = {_toml_value(value)}` "
+                             f"in a [{group}] table")
+
+
+def _options(cls, table: dict, path: str, moved=None):
     fields = {f.name: f for f in dataclasses.fields(cls)}
     lengths = [name for name, f in fields.items() if f.metadata.get("unit") == "m"]
+    _moved(table, moved or {}, path)
     table = _with_units(table, lengths, path)
     _reject_unknown(table, set(fields) | {n + sfx for n in lengths for sfx in UNIT_SUFFIXES}, path)
     values = {}

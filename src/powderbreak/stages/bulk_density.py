@@ -14,50 +14,49 @@ from . import STAGES
 
 @dataclass(frozen=True)
 class BulkDensityOptions:
+    """The modelling choices of the stage; what the powder is (its densities and packing
+    parameters) is the parameter set's ``powder`` group (docs/model.md §8)."""
+
     packing_model: str = option("linear", choices=tuple(pk.PACKING_MODELS),
                                 doc="linear (Yu, Zou & Standish; keeps the Furnas bounds), "
-                                    "de_larrard, ouchiyama_tanaka (warned where it breaks them)")
-    monosized_packing: float = option(0.30, lower=0.0, upper=0.74, lower_open=True,
-                                      doc="φ0 of one size (linear, Ouchiyama–Tanaka); 0.30 puts "
-                                      "the inlet near 340 kg/m³, an assumption")
-    residual_packing: float = option(0.64, lower=0.0, upper=0.74, lower_open=True,
-                                     doc="β of each class (de Larrard)")
-    compaction_index: float = option(4.1, lower=0.0, lower_open=True, upper=100.0, doc="K: 4.1 poured, 4.75 vibrated")
-    solid_density: float = option(1450.0, lower=0.0, lower_open=True, upper=2.3e4,
-                                  unit="kg/m³")
-    occluded_air: float = option(2e-4, lower=0.0, upper=1e-2, unit="m³/kg", doc="v_oa, 20 mL/100 g")
-    cohesion: bool = option(False, doc="apply the Bond-number porosity correction for fines")
-    cohesion_m: float = option(1.0, lower=0.0, lower_open=True, upper=100.0)
-    cohesion_n: float = option(0.25, lower=0.0, lower_open=True, upper=10.0)
+                                    "ouchiyama_tanaka (warned where it breaks them), "
+                                    "de_larrard; their parameters are powder fields")
+    cohesion: bool = option(False, doc="apply the Bond-number porosity correction for fines "
+                                       "(powder.cohesion_m, powder.cohesion_n)")
 
 
-def _phi(o, diameters, number):
-    if o.packing_model == "de_larrard":
-        phi = pk.packing_fraction("de_larrard", diameters, number, residual=o.residual_packing,
-                                  compaction=o.compaction_index)
-    else:
-        phi = pk.packing_fraction(o.packing_model, diameters, number,
-                                  monosized=o.monosized_packing)
+#: options of this stage up to version 2, now fields of the powder: a scene that still sets
+#: one is told where it went
+MOVED_OPTIONS = {name: f"parameters.powder.{name}" for name in (
+    "solid_density", "occluded_air", "monosized_packing", "residual_packing", "compaction_index",
+    "cohesion_m", "cohesion_n")}
+
+
+def _phi(o, powder, diameters, number):
+    model = pk.PACKING_MODELS[o.packing_model]
+    phi = pk.packing_fraction(o.packing_model, diameters, number, **model.parameters(powder))
     if o.cohesion:
         vol = number * diameters**3
-        bo = float(np.sum(vol * pk.bond_number(diameters, o.solid_density)) / vol.sum())
-        phi = 1.0 - float(pk.cohesive_porosity(1.0 - phi, bo, o.cohesion_m, o.cohesion_n))
+        bo = float(np.sum(vol * pk.bond_number(diameters, powder.solid_density)) / vol.sum())
+        phi = 1.0 - float(pk.cohesive_porosity(1.0 - phi, bo, powder.cohesion_m,
+                                               powder.cohesion_n))
     return phi
 
 
 def compute(ctx, state=None):
     """(packing fraction, particle density (kg/m³), bulk density (kg/m³)) at the inlet and
     after each segment of the population balance (``state``, default the stage input)."""
-    o = ctx.options
+    o, powder = ctx.options, ctx.params.powder
     state = ctx.inputs["psd_evolution"] if state is None else state
     d = 2 * ctx.radii
-    phi = np.array([_phi(o, d, n) for n in state.number])
-    rho_p = pk.particle_density(o.solid_density, o.occluded_air, state.broken_fraction())
+    phi = np.array([_phi(o, powder, d, n) for n in state.number])
+    rho_p = pk.particle_density(powder.solid_density, powder.occluded_air,
+                                state.broken_fraction())
     return phi, rho_p, phi * rho_p
 
 
 def run(ctx) -> StageResult:
-    o = ctx.options
+    powder = ctx.params.powder
     state = ctx.inputs["psd_evolution"]
     phi, rho_p, rho_b = compute(ctx)
     res = StageResult(outputs={"bulk_density": rho_b})
@@ -74,7 +73,8 @@ def run(ctx) -> StageResult:
                                        {"particle_density": "kg/m³", "bulk_density": "kg/m³"},
                                        "packing fraction, particle density and bulk density")
     # Oracle: with nothing broken the particle density is 1/(1/ρ_s + v_oa) (docs/model.md §8).
-    res.checks.append(Check("ρ_p,0 = 1/(1/ρ_s + v_oa)", abs(rho_p[0] * (1 / o.solid_density + o.occluded_air) - 1)
+    res.checks.append(Check("ρ_p,0 = 1/(1/ρ_s + v_oa)",
+                            abs(rho_p[0] * (1 / powder.solid_density + powder.occluded_air) - 1)
                             if state.broken_fraction()[0] == 0 else 0.0, 1e-12))
     from ..psd import mean_diameters
     d_in, d_out = (mean_diameters(ctx.radii, state.number[i])[0] for i in (0, -1))
@@ -116,8 +116,9 @@ STAGES.register("bulk_density", Stage(
     name="bulk_density", description="bulk density along the line", run=run, figures=figures,
     quantities=('inlet_bulk_density', 'outlet_bulk_density', 'bulk_density_change',
                 'bulk_density_change_percent', 'packing_change_percent'),
-    reads=(),
+    reads=("powder",),
     requires=("psd_evolution",), provides=("bulk_density",), options=BulkDensityOptions,
+    moved_options=MOVED_OPTIONS,
     version="2",
     references=("Yu, Zou & Standish, Ind. Eng. Chem. Res. 35 (1996) 3730 (linear packing)",
                 "Furnas, Ind. Eng. Chem. 23 (1931) 1052",
