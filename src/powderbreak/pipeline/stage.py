@@ -16,7 +16,8 @@ import numpy as np
 
 
 #: groups of a ParameterSet a stage may read
-PARAMETER_GROUPS = ("material", "structure", "gas", "line", "conditions", "particle_radius_range")
+PARAMETER_GROUPS = ("material", "structure", "gas", "line", "conditions", "powder",
+                    "particle_radius_range")
 
 
 class UndeclaredParameters:
@@ -213,6 +214,10 @@ class Stage:
     #: rough run time relative to a light stage, only for the order in which a parallel run
     #: starts the stages that are ready (the longest first; results never depend on it)
     cost: float = 1.0
+    #: options the stage once had that are set elsewhere now: old option name → the key path
+    #: where it is set (e.g. "parameters.powder.solid_density"); a scene that still sets one
+    #: is an error saying where it moved
+    moved_options: Mapping[str, str] = field(default_factory=dict, hash=False, compare=False)
 
     def reports(self, quantity: str) -> bool:
         """Whether ``quantity`` is one of the declared :attr:`quantities`."""

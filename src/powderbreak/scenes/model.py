@@ -11,10 +11,11 @@ suggesting a close match)::
 
     [parameters]                     # a named parameter set, with overrides
     set = "report_table3"
-    material.poisson_ratio = 0.3     # any field of material, structure, gas, conditions
+    material.poisson_ratio = 0.3     # any field of material, structure, gas, conditions, powder
     conditions.particle_speed = "computed"   # or a number (m/s) that fixes it
     line.pipe_radius = 0.05
     line.wall.young_modulus = 193e9  # the pipe wall (default stainless steel)
+    powder.solid_density = 1450.0    # what the bulk density needs: densities and packing
     [[parameters.line.segments]]     # replaces the whole line layout when given
     kind = "bend"                    # "straight" (length) or "bend" (curvature_radius, angle_deg)
     curvature_radius = 1.0
@@ -46,10 +47,10 @@ from .._validate import check_choice, check_real, close_matches
 from ..errors import ParameterError, SceneError
 from ..parameter_sets import PARAMETER_SETS
 from ..parameters import (Bend, ConveyingConditions, ConveyingLine, Gas, Material,
-                          ParameterSet, ParticleStructure, StraightRun, Wall)
+                          ParameterSet, ParticleStructure, Powder, StraightRun, Wall)
 
 _GROUPS = {"material": Material, "structure": ParticleStructure, "gas": Gas,
-           "conditions": ConveyingConditions}
+           "conditions": ConveyingConditions, "powder": Powder}
 
 
 @dataclass(frozen=True)
@@ -161,7 +162,8 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
     overrides = _typed(data.get("parameters", {}), dict, "parameters")
     params = _parameters(overrides)
     sizes = _sizes(_typed(data.get("sizes", {}), dict, "sizes"), params)
-    options = {s: _options(stages[s].options, _typed(data.get(s, {}), dict, s), s)
+    options = {s: _options(stages[s].options, _typed(data.get(s, {}), dict, s), s,
+                           moved=stages[s].moved_options)
                for s in stages}
     options = {s: _resolve_files(o, s, base_dir, data) for s, o in options.items()}
     _sweep(_typed(data.get("sweep", {}), dict, "sweep"))
@@ -426,9 +428,32 @@ def _resolve_files(options, stage, base_dir: Path, data: dict):
     return dataclasses.replace(options, **changes) if changes else options
 
 
-def _options(cls, table: dict, path: str):
+def _toml_value(value) -> str:
+    """A scalar as TOML writes it (for messages that show the line to write)."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(value)
+
+
+def _moved(table: dict, moved, path: str) -> None:
+    """An option the stage no longer has (``Stage.moved_options``): say where it is set now,
+    with the line to write there."""
+    for key, value in table.items():
+        if key in moved:
+            group, _, name = moved[key].rpartition(".")
+            why = (f" (a property of the {group.rpartition('.')[2]}, not a modelling choice)"
+                   if group.startswith("parameters.") else "")
+            raise SceneError(f"{path}.{key}: no longer an option of [{path}]; it is "
+                             f"{moved[key]} now{why}: write `{name} = {_toml_value(value)}` "
+                             f"in a [{group}] table")
+
+
+def _options(cls, table: dict, path: str, moved=None):
     fields = {f.name: f for f in dataclasses.fields(cls)}
     lengths = [name for name, f in fields.items() if f.metadata.get("unit") == "m"]
+    _moved(table, moved or {}, path)
     table = _with_units(table, lengths, path)
     _reject_unknown(table, set(fields) | {n + sfx for n in lengths for sfx in UNIT_SUFFIXES}, path)
     values = {}
