@@ -108,7 +108,7 @@ def diemer_olson(fragments=4.0, shape=2.0) -> FragmentDistribution:
                                 lambda z: betainc(a + 1, b, z_(z)))
 
 
-def austin(phi=0.5, gamma=0.8, beta=3.0) -> FragmentDistribution:
+def austin(phi=0.5, gamma=1.5, beta=3.0) -> FragmentDistribution:
     """Austin's cumulative breakage function (by volume) B(z) = φ z^γ + (1 − φ) z^β
     (Austin & Luckie, 1972); number below z: ∫ (1/z') dB = φγ z^{γ−1}/(γ−1) …, finite for
     γ > 1 only, so the number of fragments is the volume-to-number integral of B.

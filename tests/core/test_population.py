@@ -130,3 +130,12 @@ def test_austin_volume_is_conserved():
     _, x = grid(80, 1e-8, 1.0)
     eta = pb.fixed_pivot_matrix(x, pb.austin(0.5, 1.5, 3.0))
     np.testing.assert_allclose(eta.T @ x, x, rtol=1e-10)
+
+
+def test_austin_defaults_are_valid_and_count_their_fragments():
+    """The defaults lie in the function's own range (γ > 1; they were γ = 0.8 once, which it
+    refused), and the number of fragments is the integral of B by volume over z:
+    ν = φγ/(γ − 1) + (1 − φ)β/(β − 1) = 0.5·3 + 0.5·1.5 = 2.25 at (0.5, 1.5, 3)."""
+    frag = pb.austin()
+    assert frag.number == pytest.approx(2.25, rel=1e-12)
+    assert float(frag.volume_cumulative(1.0)) == pytest.approx(1.0, rel=1e-12)

@@ -169,38 +169,61 @@ class _StageTasks:
                             workers=self.workers if self.workers > 1 else "auto")
 
     def run(self, progress):
-        """(stage name, outcome) for every planned stage, as each completes. Cached stages,
+        """(stage name, outcome) for every planned stage, as each completes. Cached parts,
         and a stage that is the only one to run at that moment, run in this process; the
         others start on the process pool (created on first use) as soon as their inputs are
-        there, the longest first."""
-        outputs, waiting, running, pool = {}, list(self.plan.order), {}, None
+        there, the longest first. A stage's figures are a task of their own, so the stages
+        that need its result start while they render."""
+        outputs, waiting, running, pool, done = {}, list(self.plan.order), {}, None, {}
         before = set(multiprocessing.active_children())
+
+        def submit(kind, name, function, *args):
+            nonlocal pool
+            if pool is None:
+                pool = ProcessPoolExecutor(max_workers=self.workers,
+                                           initializer=pool_worker_setup)
+            running[pool.submit(function, *args)] = (kind, name)
+
+        def figures_of(name, part):
+            """The stage's result is in: its figures from the cache, or a task for them."""
+            stage, ctx = self.stages[name], self.context(name, outputs, _quiet)
+            done[name] = part
+            outputs.update(part.result.outputs)
+            figures = _figure_task(stage, part.result, ctx, self.keys[name], self.formats,
+                                   compute=self.workers == 1)
+            if figures is None:
+                submit("figures", name, _figure_task, stage, part.result, ctx, self.keys[name],
+                       self.formats)
+                return None
+            return name, dataclasses.replace(part, figures=figures[0],
+                                             figure_seconds=figures[1])
+
         try:
             while waiting or running:
                 ready = [n for n in waiting if all(r in outputs for r in self.plan.requires[n])]
                 for name in sorted(ready, key=lambda n: -self.stages[n].cost):
                     waiting.remove(name)
-                    ctx = self.context(name, outputs, progress)
-                    outcome = _stage_task(self.stages[name], ctx, self.keys[name], self.formats,
-                                          compute=self.workers == 1 or len(ready) == 1
-                                          and not running)
-                    if outcome is None:
-                        if pool is None:
-                            pool = ProcessPoolExecutor(max_workers=self.workers,
-                                                       initializer=pool_worker_setup)
-                        ctx = dataclasses.replace(ctx, progress=_quiet)
-                        running[pool.submit(_stage_task, self.stages[name], ctx,
-                                            self.keys[name], self.formats)] = name
-                        continue
-                    outputs.update(outcome.result.outputs)
-                    yield name, outcome
+                    stage, ctx = self.stages[name], self.context(name, outputs, progress)
+                    part = _result_task(stage, ctx, self.keys[name],
+                                        compute=self.workers == 1 or (len(ready) == 1
+                                                                      and not running))
+                    if part is None:
+                        submit("result", name, _result_task, stage,
+                               dataclasses.replace(ctx, progress=_quiet), self.keys[name])
+                    elif (finished := figures_of(name, part)) is not None:
+                        yield finished
                 if running:
-                    done, _ = wait(running, return_when=FIRST_COMPLETED)
-                    for future in done:
-                        name = running.pop(future)
-                        outcome = future.result()
-                        outputs.update(outcome.result.outputs)
-                        yield name, outcome
+                    complete, _ = wait(running, return_when=FIRST_COMPLETED)
+                    for future in complete:
+                        kind, name = running.pop(future)
+                        if kind == "result":
+                            finished = figures_of(name, future.result())
+                        else:
+                            figures, seconds = future.result()
+                            finished = name, dataclasses.replace(done[name], figures=figures,
+                                                                 figure_seconds=seconds)
+                        if finished is not None:
+                            yield finished
         except BaseException:
             # an error or Ctrl-C: stop the stages still running now, not when they finish
             if pool is not None:
@@ -212,31 +235,39 @@ class _StageTasks:
             pool.shutdown()
 
 
-def _stage_task(stage, ctx: StageContext, key, formats, compute=True) -> _Outcome | None:
-    """One stage, in this process or a worker: its result and its figures, each from the
-    cache or computed (and stored); ``None`` if one is not in the cache and ``compute`` is
-    false. A warm run thus imports no matplotlib."""
-    name = stage.name
+def _result_task(stage, ctx: StageContext, key, compute=True) -> _Outcome | None:
+    """A stage's result, in this process or a worker: from the cache, or run and stored;
+    ``None`` if it is not in the cache and ``compute`` is false."""
     cache = ResultCache(ctx.cache_dir, enabled=ctx.use_cache)
     t0 = time.perf_counter()
-    result = cache.load(name, key, expect=StageResult)
-    wants_figures = formats is not None and stage.figures is not None
-    entry = f"{stage.name}-figures-{'-'.join(formats or ())}"
-    figures = cache.load(entry, key, expect=list) if wants_figures else []
-    if not compute and (result is None or figures is None):
-        return None
+    result = cache.load(stage.name, key, expect=StageResult)
     cached = result is not None
     if result is None:
+        if not compute:
+            return None
         result = _run_stage(stage, ctx)
-        cache.store(name, key, result)
-    seconds = time.perf_counter() - t0
+        cache.store(stage.name, key, result)
+    return _Outcome(result, [], cached, time.perf_counter() - t0, 0.0)
+
+
+def _figure_task(stage, result, ctx, key, formats, compute=True):
+    """(the stage's rendered figures, seconds): none unless asked for, from the cache, or
+    rendered and stored (in this process or a worker); ``None`` if they are not in the
+    cache and ``compute`` is false. A warm run thus imports no matplotlib."""
+    if formats is None or stage.figures is None:
+        return [], 0.0
+    cache = ResultCache(ctx.cache_dir, enabled=ctx.use_cache)
     t0 = time.perf_counter()
+    entry = f"{stage.name}-figures-{'-'.join(formats)}"
+    figures = cache.load(entry, key, expect=list)
     if figures is None:
+        if not compute:
+            return None
         from ..report.figures import render
         figures = [RenderedFigure(spec.name, spec.caption, render(spec.figure, formats))
                    for spec in stage.figures(result, ctx)]
         cache.store(entry, key, figures)
-    return _Outcome(result, figures, cached, seconds, time.perf_counter() - t0)
+    return figures, time.perf_counter() - t0
 
 
 def _run_scene_sweep(run, cache_dir, use_cache, bar):
