@@ -29,16 +29,16 @@ does not move); a particle's impacts in one pass of a bend break it with probabi
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ._validate import check_positive
 from .errors import ParameterError
 from .hertz import reduced_mass, sphere_mass
-from .registry import Registry
+from .registry import ModelSpec, Registry, check_parameters, parameter
 
 
 # --- energy split rules: the share of E_r that particle i receives ------------------------------
@@ -70,11 +70,9 @@ def compliance_split(radii, density, compliance=None):
 
 
 # --- breakage probability models, on the critical energy ----------------------------------------
-
-def _positive_fields(obj):
-    for f in dataclasses.fields(obj):
-        check_positive(f"{type(obj).__name__}.{f.name}", getattr(obj, f.name))
-
+# Each model is one registration: a BreakageSpec with its probability, the closed form of its
+# inner integral, its parameters class (the one table of its defaults and ranges: stage
+# fracture_rate takes its options from it) and its source.
 
 @dataclass(frozen=True)
 class ThresholdParameters:
@@ -83,39 +81,40 @@ class ThresholdParameters:
 
 @dataclass(frozen=True)
 class WeibullParameters:
-    """median_over_critical k_E (–) > 0: the median breakage energy over E_c; modulus m (–) > 0,
-    the spread (large m: sharp)."""
+    """Weibull breakage on the critical energy: median E50 = k_E E_c, modulus m (large m:
+    sharp)."""
 
-    median_over_critical: float = 1.0
-    modulus: float = 3.0
+    median_over_critical: float = parameter(1.0, lower=0.0, lower_open=True, upper=1e12,
+                                            doc="Weibull E50/E_c")
+    modulus: float = parameter(3.0, lower=0.0, lower_open=True, upper=100.0, doc="Weibull m")
 
     def __post_init__(self):
-        _positive_fields(self)
+        check_parameters(self)
 
 
 @dataclass(frozen=True)
 class VogelPeukertParameters:
-    """f_mat (kg/(J m)) > 0, the material strength parameter of Vogel & Peukert: the rate at
-    which P rises with the specific energy above W_m,min = E_c/m, per particle size."""
+    """f_mat (kg/(J m)), the material strength parameter of Vogel & Peukert: the rate at which
+    P rises with the specific energy above W_m,min = E_c/m, per particle size."""
 
-    f_mat: float = 10.0
+    f_mat: float = parameter(10.0, lower=0.0, lower_open=True, upper=1e8, unit="kg/(J m)",
+                             doc="Vogel–Peukert f_Mat")
 
     def __post_init__(self):
-        _positive_fields(self)
+        check_parameters(self)
 
 
-@dataclass(frozen=True)
-class BreakageSpec:
-    """A registered breakage model: P_b(E; E_c, m, x) with energy E and critical energy E_c
-    (J, broadcastable), particle mass m (kg) and size x = 2a (m); ``mean`` the closed form of
-    ∫0^1 P_b(E(1 − s)) ds = (1/E)∫0^E P_b de (``None``: quadrature); its parameters class
-    (defaults and validation) and its source."""
+@dataclass(frozen=True, kw_only=True)
+class BreakageSpec(ModelSpec):
+    """A registered breakage model: ``probability(E, E_c, m, x, p)`` = P_b with energy E and
+    critical energy E_c (J, broadcastable), particle mass m (kg), size x = 2a (m) and
+    parameters p; ``mean`` the closed form of ∫0^1 P_b(E(1 − s)) ds = (1/E)∫0^E P_b de
+    (``None``: quadrature)."""
 
-    name: str
+    kind: ClassVar[str] = "breakage model"
+
     probability: Callable
-    mean: Callable | None
-    parameters: type
-    source: str
+    mean: Callable | None = None
 
 
 def _threshold(energy, critical, mass, size, p):
@@ -164,20 +163,26 @@ def _vogel_peukert_mean(energy, critical, mass, size, p):
 
 
 BREAKAGE_MODELS: Registry[BreakageSpec] = Registry("breakage model")
-for _spec in (
-        BreakageSpec("threshold", _threshold, _threshold_mean, ThresholdParameters,
-                     "sharp threshold at the critical energy E_c, Hertz (5.8) or its "
-                     "finite-element correction (report §6)"),
-        BreakageSpec("weibull", _weibull, _weibull_mean, WeibullParameters,
-                     "Weibull strength, P = 1 − exp(−ln2 (E/E50)^m) with E50 = k_E E_c: the "
-                     "size effect through E_c (Weibull, J. Appl. Mech. 18 (1951) 293; Tavares "
-                     "& King, Int. J. Miner. Process. 54 (1998) 1)"),
-        BreakageSpec("vogel_peukert", _vogel_peukert, _vogel_peukert_mean,
-                     VogelPeukertParameters,
-                     "Vogel & Peukert, Powder Technol. 129 (2003) 101; Chem. Eng. Sci. 60 (2005) "
-                     "5164: P = 1 − exp(−f_Mat x (W_m − W_m,min)), one impact, with the "
-                     "threshold W_m,min = E_c/m from the critical energy")):
-    BREAKAGE_MODELS.register(_spec.name, _spec)
+
+BREAKAGE_MODELS.add(BreakageSpec(
+    name="threshold", probability=_threshold, mean=_threshold_mean,
+    parameters=ThresholdParameters,
+    source="sharp threshold at the critical energy E_c, Hertz (5.8) or its finite-element "
+           "correction (report §6)"))
+
+BREAKAGE_MODELS.add(BreakageSpec(
+    name="weibull", probability=_weibull, mean=_weibull_mean, parameters=WeibullParameters,
+    option_prefix="weibull_",
+    source="Weibull strength, P = 1 − exp(−ln2 (E/E50)^m) with E50 = k_E E_c: the size effect "
+           "through E_c (Weibull, J. Appl. Mech. 18 (1951) 293; Tavares & King, Int. J. Miner. "
+           "Process. 54 (1998) 1)"))
+
+BREAKAGE_MODELS.add(BreakageSpec(
+    name="vogel_peukert", probability=_vogel_peukert, mean=_vogel_peukert_mean,
+    parameters=VogelPeukertParameters, option_prefix="vp_",
+    source="Vogel & Peukert, Powder Technol. 129 (2003) 101; Chem. Eng. Sci. 60 (2005) 5164: "
+           "P = 1 − exp(−f_Mat x (W_m − W_m,min)), one impact, with the threshold "
+           "W_m,min = E_c/m from the critical energy"))
 
 
 @dataclass(frozen=True)
@@ -213,12 +218,7 @@ def breakage_model(name="threshold", **parameters) -> BreakageModel:
     """A breakage model by registry name; ``parameters`` are fields of its parameters class
     (unknown names are an error listing the allowed ones)."""
     spec = BREAKAGE_MODELS[name]
-    allowed = {f.name for f in dataclasses.fields(spec.parameters)}
-    unknown = set(parameters) - allowed
-    if unknown:
-        raise ParameterError(f"breakage model {name!r}: unknown parameters {sorted(unknown)}; "
-                             f"allowed {sorted(allowed) or 'none'}")
-    return BreakageModel(spec, spec.parameters(**parameters))
+    return BreakageModel(spec, spec.make_parameters(**parameters))
 
 
 # --- relative speeds ---------------------------------------------------------------------------

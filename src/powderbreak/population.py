@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -25,12 +26,12 @@ from scipy.special import betainc
 
 from ._validate import check_positive, check_real
 from .errors import ParameterError
-from .registry import Registry
+from .registry import ModelSpec, Registry, check_parameters, parameter
 
 # --- fragment distributions: cumulative number of fragments below z = x/y per parent ---------
-
-FRAGMENTS: Registry = Registry("fragment distribution")
-
+# Each distribution is one registration: a FragmentSpec with its builder, its parameters class
+# (the one table of its defaults and ranges: stage psd_evolution takes its options from it)
+# and its source.
 
 @dataclass(frozen=True)
 class FragmentDistribution:
@@ -45,48 +46,125 @@ class FragmentDistribution:
     delta: float | None = None
 
 
-def binary_equal() -> FragmentDistribution:
-    """Two equal halves, b = 2 δ(x − y/2)."""
+@dataclass(frozen=True)
+class BinaryParameters:
+    """Binary breakage has no parameter: two fragments per event."""
+
+
+@dataclass(frozen=True)
+class DiemerOlsonParameters:
+    """ν fragments per event (–) with z = x/y ~ Beta(m, m(ν − 1)); m (–) sets the spread."""
+
+    number: float = parameter(4.0, lower=1.0, lower_open=True, upper=1e3, doc="Diemer–Olson ν")
+    shape: float = parameter(2.0, lower=0.0, lower_open=True, upper=1e3, doc="Diemer–Olson m")
+
+    def __post_init__(self):
+        check_parameters(self)
+
+
+@dataclass(frozen=True)
+class AustinParameters:
+    """B(z) = φ z^γ + (1 − φ) z^β (–); γ > 1 for a finite number of fragments."""
+
+    phi: float = parameter(0.5, lower=0.0, upper=1.0, doc="Austin φ")
+    gamma: float = parameter(1.5, lower=1.0, lower_open=True, upper=20.0, doc="Austin γ")
+    beta: float = parameter(3.0, lower=1.0, lower_open=True, upper=20.0, doc="Austin β")
+
+    def __post_init__(self):
+        check_parameters(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class FragmentSpec(ModelSpec):
+    """A registered fragment distribution: ``build(p)`` gives the
+    :class:`FragmentDistribution` for parameters p (an instance of ``parameters``)."""
+
+    kind: ClassVar[str] = "fragment distribution"
+
+    build: Callable
+
+
+FRAGMENTS: Registry[FragmentSpec] = Registry("fragment distribution")
+
+
+def _clip01(z):
+    return np.clip(np.asarray(z, float), 0, 1)
+
+
+def _binary_equal(p=None) -> FragmentDistribution:
     step = lambda z: np.where(np.asarray(z) >= 0.5, 1.0, 0.0)
     return FragmentDistribution("binary_equal", 2.0, lambda z: 2.0 * step(z), step, delta=0.5)
 
 
+def _binary_uniform(p=None) -> FragmentDistribution:
+    return FragmentDistribution("binary_uniform", 2.0, lambda z: 2.0 * _clip01(z),
+                                lambda z: _clip01(z) ** 2)
+
+
+def _diemer_olson(p: DiemerOlsonParameters) -> FragmentDistribution:
+    nu, m = p.number, p.shape
+    a, b = m, m * (nu - 1)
+    # the volume-weighted distribution of z ~ Beta(a, b) is Beta(a + 1, b)
+    return FragmentDistribution("diemer_olson", nu, lambda z: nu * betainc(a, b, _clip01(z)),
+                                lambda z: betainc(a + 1, b, _clip01(z)))
+
+
+def _austin(p: AustinParameters) -> FragmentDistribution:
+    phi, g, bb = p.phi, p.gamma, p.beta
+    z_ = lambda z: np.clip(np.asarray(z, float), 1e-300, 1)
+    number_below = lambda z: (phi * g / (g - 1) * z_(z) ** (g - 1)
+                              + (1 - phi) * bb / (bb - 1) * z_(z) ** (bb - 1))
+    return FragmentDistribution("austin", float(number_below(1.0)), number_below,
+                                lambda z: phi * z_(z) ** g + (1 - phi) * z_(z) ** bb)
+
+
+FRAGMENTS.add(FragmentSpec(
+    name="binary_equal", build=_binary_equal, parameters=BinaryParameters,
+    source="two equal halves, b = 2 δ(x − y/2)"))
+FRAGMENTS.add(FragmentSpec(
+    name="binary_uniform", build=_binary_uniform, parameters=BinaryParameters,
+    source="two fragments uniform in volume, b = 2/y (Ziff & McGrady, J. Phys. A 18 (1985) "
+           "3027)"))
+FRAGMENTS.add(FragmentSpec(
+    name="diemer_olson", build=_diemer_olson, parameters=DiemerOlsonParameters,
+    option_prefix="fragment_",
+    source="product form, ν fragments with x/y ~ Beta(m, m(ν − 1)) (Diemer & Olson, Chem. "
+           "Eng. Sci. 57 (2002) 2211)"))
+FRAGMENTS.add(FragmentSpec(
+    name="austin", build=_austin, parameters=AustinParameters, option_prefix="austin_",
+    source="B(z) = φ z^γ + (1 − φ) z^β (Austin & Luckie, Powder Technol. 5 (1972) 215)"))
+
+
+def fragment_distribution(name="binary_uniform", **parameters) -> FragmentDistribution:
+    """A fragment distribution by registry name; ``parameters`` are fields of its parameters
+    class (unknown names and values outside their ranges are errors)."""
+    spec = FRAGMENTS[name]
+    return spec.build(spec.make_parameters(**parameters))
+
+
+def binary_equal() -> FragmentDistribution:
+    """Two equal halves, b = 2 δ(x − y/2)."""
+    return fragment_distribution("binary_equal")
+
+
 def binary_uniform() -> FragmentDistribution:
     """Two fragments, uniform in volume: b = 2/y (Ziff & McGrady 1985)."""
-    z_ = lambda z: np.clip(np.asarray(z, float), 0, 1)
-    return FragmentDistribution("binary_uniform", 2.0, lambda z: 2.0 * z_(z), lambda z: z_(z) ** 2)
+    return fragment_distribution("binary_uniform")
 
 
-def diemer_olson(fragments=4.0, shape=2.0) -> FragmentDistribution:
-    """ν fragments with z = x/y ~ Beta(m, m(ν − 1)) (mean 1/ν, so volume is conserved);
-    the product form of Diemer & Olson, Chem. Eng. Sci. 57 (2002) 2211."""
-    nu = check_real("fragments", fragments, lower=1.0)
-    m = check_positive("shape", shape)
-    a, b = m, m * (nu - 1)
-    z_ = lambda z: np.clip(np.asarray(z, float), 0, 1)
-    # the volume-weighted distribution of z ~ Beta(a, b) is Beta(a + 1, b)
-    return FragmentDistribution("diemer_olson", nu, lambda z: nu * betainc(a, b, z_(z)),
-                                lambda z: betainc(a + 1, b, z_(z)))
+def diemer_olson(fragments=DiemerOlsonParameters.number,
+                 shape=DiemerOlsonParameters.shape) -> FragmentDistribution:
+    """ν = ``fragments`` fragments with z = x/y ~ Beta(m, m(ν − 1)) (mean 1/ν, so volume is
+    conserved); the product form of Diemer & Olson, Chem. Eng. Sci. 57 (2002) 2211."""
+    return fragment_distribution("diemer_olson", number=fragments, shape=shape)
 
 
-def austin(phi=0.5, gamma=0.8, beta=3.0) -> FragmentDistribution:
+def austin(phi=AustinParameters.phi, gamma=AustinParameters.gamma,
+           beta=AustinParameters.beta) -> FragmentDistribution:
     """Austin's cumulative breakage function (by volume) B(z) = φ z^γ + (1 − φ) z^β
     (Austin & Luckie, 1972); number below z: ∫ (1/z') dB = φγ z^{γ−1}/(γ−1) …, finite for
     γ > 1 only, so the number of fragments is the volume-to-number integral of B."""
-    phi_ = check_real("phi", phi, lower=0.0, upper=1.0, lower_open=False, upper_open=False)
-    g = check_real("gamma", gamma, lower=1.0)
-    bb = check_real("beta", beta, lower=1.0)
-    z_ = lambda z: np.clip(np.asarray(z, float), 1e-300, 1)
-    number_below = lambda z: (phi_ * g / (g - 1) * z_(z) ** (g - 1)
-                              + (1 - phi_) * bb / (bb - 1) * z_(z) ** (bb - 1))
-    return FragmentDistribution("austin", float(number_below(1.0)), number_below,
-                                lambda z: phi_ * z_(z) ** g + (1 - phi_) * z_(z) ** bb)
-
-
-FRAGMENTS.register("binary_equal", binary_equal)
-FRAGMENTS.register("binary_uniform", binary_uniform)
-FRAGMENTS.register("diemer_olson", diemer_olson)
-FRAGMENTS.register("austin", austin)
+    return fragment_distribution("austin", phi=phi, gamma=gamma, beta=beta)
 
 
 def fixed_pivot_matrix(pivots, fragments: FragmentDistribution):

@@ -8,11 +8,16 @@ per class or cumulative, as laser diffraction exports them) are read by
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import ClassVar
+
 import numpy as np
 from scipy.special import erf
 
 from ._validate import check_positive, check_real
 from .errors import ParameterError
+from .registry import ModelSpec, Registry, check_parameters, parameter
 
 
 def bin_edges(radii):
@@ -51,6 +56,76 @@ def read_laser_diffraction(path, radii, tolerance=1.0):
     """
     from .psd_files import read_size_distribution
     return read_size_distribution(path, tolerance).volume_fractions(radii)
+
+
+# --- the distributions a scene may name: one registration each ---------------------------------
+# The spec's parameters class is the one table of defaults and ranges; stage inlet_psd takes
+# its options from it.
+
+@dataclass(frozen=True)
+class LognormalParameters:
+    """Lognormal by volume: median diameter d50 (m), geometric standard deviation σ_g (–)."""
+
+    median_diameter: float = parameter(2e-4, lower=0.0, lower_open=True, upper=0.2, unit="m",
+                                       doc="lognormal: volume median diameter")
+    geometric_std: float = parameter(1.6, lower=1.0, lower_open=True, upper=20.0,
+                                     doc="lognormal: σ_g")
+
+    def __post_init__(self):
+        check_parameters(self)
+
+
+@dataclass(frozen=True)
+class RosinRammlerParameters:
+    """Rosin–Rammler: characteristic diameter d63 (m), spread n (–)."""
+
+    characteristic_diameter: float = parameter(2.5e-4, lower=0.0, lower_open=True, upper=0.2,
+                                               unit="m", doc="Rosin–Rammler d63")
+    spread: float = parameter(2.5, lower=0.0, lower_open=True, upper=50.0, doc="Rosin–Rammler n")
+
+    def __post_init__(self):
+        check_parameters(self)
+
+
+@dataclass(frozen=True)
+class FileParameters:
+    """A size-distribution file: the strict CSV or an instrument export."""
+
+    csv_file: str = parameter("", file=True, doc="size-distribution file (the strict CSV or an "
+                                                 "instrument export), relative to the scene file")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DistributionSpec(ModelSpec):
+    """A registered size distribution: ``volume(radii, p)`` gives the volume fraction per bin
+    of the radii (m) for parameters p (an instance of ``parameters``)."""
+
+    kind: ClassVar[str] = "size distribution"
+
+    volume: Callable
+
+
+DISTRIBUTIONS: Registry[DistributionSpec] = Registry("size distribution")
+
+DISTRIBUTIONS.add(DistributionSpec(
+    name="lognormal", parameters=LognormalParameters,
+    volume=lambda radii, p: lognormal_volume(radii, p.median_diameter, p.geometric_std),
+    source="lognormal volume distribution of diameters"))
+DISTRIBUTIONS.add(DistributionSpec(
+    name="rosin_rammler", parameters=RosinRammlerParameters,
+    volume=lambda radii, p: rosin_rammler_volume(radii, p.characteristic_diameter, p.spread),
+    source="Rosin & Rammler, J. Inst. Fuel 7 (1933) 29"))
+DISTRIBUTIONS.add(DistributionSpec(
+    name="csv", parameters=FileParameters,
+    volume=lambda radii, p: read_laser_diffraction(p.csv_file, radii),
+    source="a size-distribution file (powderbreak.psd_files)"))
+
+
+def volume_fractions(name, radii, **parameters):
+    """Volume fraction per bin of the radii (m) of the distribution ``name`` with
+    ``parameters`` (fields of its parameters class)."""
+    spec = DISTRIBUTIONS[name]
+    return spec.volume(radii, spec.make_parameters(**parameters))
 
 
 def number_from_volume(radii, volume_fractions, solids_volume_fraction=1.0):

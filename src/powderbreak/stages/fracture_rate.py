@@ -15,12 +15,12 @@ from .. import hertz as hz
 from ..hertz import sphere_mass
 from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, option
 from . import STAGES
-
-_WB, _VP = co.WeibullParameters(), co.VogelPeukertParameters()   # the models' own defaults
-
+from ._options import model_parameters, with_model_options
 
 @dataclass(frozen=True)
-class FractureRateOptions:
+class _FractureRateOptions:
+    """Options of stage fracture_rate."""
+
     breakage_model: str = option("threshold", choices=tuple(co.BREAKAGE_MODELS))
     energy_method: str = option("hertz", choices=hz.CRITICAL_ENERGY_METHODS,
                                 doc="critical energy of every breakage model: (5.8) or its "
@@ -33,17 +33,18 @@ class FractureRateOptions:
                              "the bend, or the terminal drift (4.14), its small-St limit")
     profile_average: str = option("centreline", choices=("centreline", "cross_section"),
                                   doc="terminal_drift only: where g(r) of the drift is taken")
-    weibull_median_over_critical: float = option(_WB.median_over_critical, lower=0.0,
-                                                 lower_open=True, upper=1e12, doc="Weibull E50/E_c")
-    weibull_modulus: float = option(_WB.modulus, lower=0.0, lower_open=True, upper=100.0, doc="Weibull m")
-    vp_f_mat: float = option(_VP.f_mat, lower=0.0, lower_open=True, upper=1e8, unit="kg/(J m)",
-                             doc="Vogel–Peukert f_Mat")
     wall_impacts: str = option("on", choices=("on", "off"),
                                doc="breakage by the wall impacts of the particles followed")
     critical_energy_scale: float = option(1.0, lower=0.0, lower_open=True, upper=1e12,
                                           doc="factor on every critical energy (a strength "
                                               "scale k^5 for Hertz (5.8)); fitted by "
                                               "powderbreak fit, 1 otherwise")
+
+
+#: the stage's options, with every breakage model's parameters (weibull_median_over_critical,
+#: weibull_modulus, vp_f_mat, ...) taken from its spec in collisions.BREAKAGE_MODELS
+FractureRateOptions = with_model_options(_FractureRateOptions, co.BREAKAGE_MODELS,
+                                         "FractureRateOptions", __name__)
 
 
 def _requires(o):
@@ -93,11 +94,9 @@ class LineBreakage:
 
 
 def breakage_model(o) -> co.BreakageModel:
-    """The scene's breakage model with its options."""
-    params = {"weibull": dict(median_over_critical=o.weibull_median_over_critical,
-                              modulus=o.weibull_modulus),
-              "vogel_peukert": dict(f_mat=o.vp_f_mat)}.get(o.breakage_model, {})
-    return co.breakage_model(o.breakage_model, **params)
+    """The scene's breakage model with its parameters from the options."""
+    spec = co.BREAKAGE_MODELS[o.breakage_model]
+    return co.BreakageModel(spec, model_parameters(spec, o))
 
 
 def critical_energies(ctx):

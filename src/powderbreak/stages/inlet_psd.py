@@ -10,21 +10,20 @@ import numpy as np
 from .. import psd
 from ..pipeline.stage import Quantity, Stage, StageResult, Table, option
 from . import STAGES
+from ._options import model_parameters, with_model_options
 
 
 @dataclass(frozen=True)
-class InletPsdOptions:
-    distribution: str = option("lognormal", choices=("lognormal", "rosin_rammler", "csv"))
-    median_diameter: float = option(2e-4, lower=0.0, lower_open=True, upper=0.2, unit="m",
-                                    doc="lognormal: volume median diameter")
-    geometric_std: float = option(1.6, lower=1.0, lower_open=True, upper=20.0, doc="lognormal: σ_g")
-    characteristic_diameter: float = option(2.5e-4, lower=0.0, lower_open=True, upper=0.2,
-                                            unit="m",
-                                            doc="Rosin–Rammler d63")
-    spread: float = option(2.5, lower=0.0, lower_open=True, upper=50.0, doc="Rosin–Rammler n")
-    csv_file: str = option("", file=True,
-                           doc="size-distribution file (the strict CSV or an instrument "
-                               "export), relative to the scene file")
+class _InletPsdOptions:
+    """Options of stage inlet_psd."""
+
+    distribution: str = option("lognormal", choices=tuple(psd.DISTRIBUTIONS))
+
+
+#: the stage's options, with every distribution's parameters (median_diameter, geometric_std,
+#: characteristic_diameter, spread, csv_file) taken from its spec in psd.DISTRIBUTIONS
+InletPsdOptions = with_model_options(_InletPsdOptions, psd.DISTRIBUTIONS, "InletPsdOptions",
+                                     __name__)
 
 
 @dataclass(frozen=True)
@@ -39,12 +38,8 @@ class SizeDistribution:
 def run(ctx) -> StageResult:
     o = ctx.options
     a = ctx.radii
-    if o.distribution == "lognormal":
-        y = psd.lognormal_volume(a, o.median_diameter, o.geometric_std)
-    elif o.distribution == "rosin_rammler":
-        y = psd.rosin_rammler_volume(a, o.characteristic_diameter, o.spread)
-    else:
-        y = psd.read_laser_diffraction(o.csv_file, a)
+    spec = psd.DISTRIBUTIONS[o.distribution]
+    y = spec.volume(a, model_parameters(spec, o))
     number = psd.number_from_volume(a, y)       # per unit solids volume: the shape only
     res = StageResult(outputs={"inlet_psd": SizeDistribution(a, y / y.sum())})
     d43, d50 = psd.mean_diameters(a, number)

@@ -13,25 +13,27 @@ from .. import population as pb
 from .. import psd
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
 from . import STAGES
+from ._options import model_parameters, with_model_options
 
 
 @dataclass(frozen=True)
-class PsdEvolutionOptions:
+class _PsdEvolutionOptions:
+    """Options of stage psd_evolution."""
+
     fragments: str = option("binary_uniform", choices=tuple(pb.FRAGMENTS))
-    fragment_number: float = option(4.0, lower=1.0, lower_open=True, upper=1e3, doc="Diemer–Olson ν")
-    fragment_shape: float = option(2.0, lower=0.0, lower_open=True, upper=1e3, doc="Diemer–Olson m")
-    austin_phi: float = option(0.5, lower=0.0, upper=1.0)
-    austin_gamma: float = option(1.5, lower=1.0, lower_open=True, upper=20.0)
-    austin_beta: float = option(3.0, lower=1.0, lower_open=True, upper=20.0)
     rtol: float = option(1e-6, lower=1e-12, upper=1e-2)
 
 
-def _fragments(o):
-    if o.fragments == "diemer_olson":
-        return pb.diemer_olson(o.fragment_number, o.fragment_shape)
-    if o.fragments == "austin":
-        return pb.austin(o.austin_phi, o.austin_gamma, o.austin_beta)
-    return pb.FRAGMENTS[o.fragments]()
+#: the stage's options, with every fragment distribution's parameters (fragment_number,
+#: fragment_shape, austin_phi, ...) taken from its spec in population.FRAGMENTS
+PsdEvolutionOptions = with_model_options(_PsdEvolutionOptions, pb.FRAGMENTS,
+                                         "PsdEvolutionOptions", __name__)
+
+
+def fragments(o) -> pb.FragmentDistribution:
+    """The scene's fragment distribution with its parameters from the options."""
+    spec = pb.FRAGMENTS[o.fragments]
+    return spec.build(model_parameters(spec, o))
 
 
 def segments(line, breakage):
@@ -65,7 +67,7 @@ def compute(ctx) -> pb.LineState:
         b = kinds[k]
         return np.zeros((len(J), len(J))) if b is None else b.selection_jacobian(J)
 
-    return pb.integrate(x, breakage.inlet_flux, _fragments(o), selection,
+    return pb.integrate(x, breakage.inlet_flux, fragments(o), selection,
                         [(label, t) for label, t, _ in plan], rtol=o.rtol, jacobian=jacobian)
 
 
