@@ -36,6 +36,7 @@ from typing import ClassVar
 import numpy as np
 
 from ._validate import check_positive
+from .conveying import number_density
 from .errors import ParameterError
 from .hertz import reduced_mass, sphere_mass
 from .registry import ModelSpec, Registry, check_parameters, parameter
@@ -345,13 +346,20 @@ def collision_statistics(radii, relative: RelativeSpeeds, density, critical_ener
 
 # --- wall impacts ------------------------------------------------------------------------------
 
+def wall_impact_energy(radius, density, normal_speed):
+    """Energy (J) a wall impact delivers to a sphere of radius a (m) and density ρ_p (kg/m³)
+    at normal speed v_n (m/s): ½ m v_n², all of it, since the wall does not move (the reduced
+    mass of (5.5) with m₂ → ∞; docs/model.md §6)."""
+    return 0.5 * sphere_mass(radius, density) * np.asarray(normal_speed, float) ** 2
+
+
 def wall_impact_probability(impacts, critical_energy, model: BreakageModel, density):
     """P_b of every logged impact of :class:`~powderbreak.tracking.BendImpacts`: energy
     ½ m v_n² against the particle–wall critical energy E_c (J, per size)."""
     a = impacts.radii
     size = impacts.impacts["size"]
     m = sphere_mass(a, density)[size]
-    energy = 0.5 * m * impacts.impacts["normal_speed"] ** 2
+    energy = wall_impact_energy(a[size], density, impacts.impacts["normal_speed"])
     ec = np.broadcast_to(np.asarray(critical_energy, float), a.shape)[size]
     return model.probability(energy, ec, m, 2 * a[size])
 
@@ -374,3 +382,71 @@ def rate_from_fraction(fraction, residence_time):
     f = np.clip(np.asarray(fraction, float), 0.0, CERTAIN)
     check_positive("residence_time", residence_time)
     return -np.log1p(-f) / residence_time
+
+
+# --- breakage in a bend: collisions and wall impacts as rates on the number flux ---------------
+
+@dataclass(frozen=True)
+class BendBreakage:
+    """One bend: its label, the residence time T (s) the rates are averaged over, the
+    collision statistics (kernel per T), the wall breakage per pass and its rate S_wall (1/s),
+    and the mean axial speed per size (m/s), which turns the flux into a concentration
+    (docs/model.md §6, §8)."""
+
+    label: str
+    residence_time: float
+    statistics: CollisionStatistics
+    wall_fraction: np.ndarray
+    wall_rate: np.ndarray
+    speed: np.ndarray
+
+    def concentration(self, flux):
+        """Number per m³ (1/m³) of a number flux per area J (1/(m² s)): J/v."""
+        return number_density(flux, self.speed)
+
+    def selection_rate(self, flux):
+        """S_i (1/s) at the flux distribution J: collisions at N = J/v, and the wall."""
+        return self.statistics.selection_rate(self.concentration(flux)) + self.wall_rate
+
+    def selection_jacobian(self, flux):
+        """∂S_i/∂J_j = K_ij I_ij / v_j (1/(s m⁻² s⁻¹))."""
+        return self.statistics.kernel * self.statistics.breakage / self.speed[None, :]
+
+    def broken_fraction(self, flux):
+        """Fraction of each size broken in one pass at the flux J, 1 − e^{−S T} (–)."""
+        return -np.expm1(-self.selection_rate(flux) * self.residence_time)
+
+
+@dataclass(frozen=True)
+class LineBreakage:
+    """The inlet number flux per pipe area J (1/(m² s)) and the breakage of every bend."""
+
+    inlet_flux: np.ndarray
+    bends: tuple
+
+    def bend(self, label):
+        return next(b for b in self.bends if b.label == label)
+
+
+def bend_breakage(label, radii, relative: RelativeSpeeds, density, critical_pair, critical_wall,
+                  model: BreakageModel, split="mass", impacts=None, speed=None) -> BendBreakage:
+    """The breakage of one bend (:class:`BendBreakage`).
+
+    Parameters
+    ----------
+    label : the bend's name.   radii : size grid (m).   density : ρ_p (kg/m³).
+    relative : the sizes' relative speeds, whose residence time T (s) every rate is averaged
+        over.
+    critical_pair, critical_wall : E_c (J) of every pair (n, n) and of every size against the
+        wall (n,).
+    model : the breakage model of both mechanisms.   split : energy split rule (6.1).
+    impacts : the bend's :class:`~powderbreak.tracking.BendImpacts`, or ``None`` for no
+        wall breakage; their broken fraction per pass f becomes the rate −ln(1 − f)/T.
+    speed : mean axial speed per size (m/s), turning the number flux into a concentration.
+    """
+    a = np.asarray(radii, float)
+    T = relative.residence_time
+    stats = collision_statistics(a, relative, density, critical_pair, model, split)
+    wall = (wall_breakage(impacts, critical_wall, model, density) if impacts is not None
+            else np.zeros_like(a))
+    return BendBreakage(label, T, stats, wall, rate_from_fraction(wall, T), speed)

@@ -151,6 +151,13 @@ def failure_contact_ratio(radius_1, radius_2, body_1, body_2=None, stress=None):
                                       * np.asarray(radius_1, float))
 
 
+def equal_pair_failure_contact_ratio(strength_ratio):
+    """a_c/a (–) of two equal spheres when p0 reaches σ_f, from s = σ_f/E* of the pair:
+    π s/4, i.e. (5.4) and (5.7) with a* = a/2 (:func:`failure_contact_ratio` of an equal
+    pair)."""
+    return np.pi * np.asarray(strength_ratio, float) / 4
+
+
 def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
                     structure=None, method: str = "hertz", criterion: str = "pressure",
                     correction=None, stress: float | None = None,
@@ -215,6 +222,26 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
     corr = np.vectorize(lambda s, q: provider(wall, s, criterion, material_1.poisson_ratio, q),
                         otypes=[float])(strength, ratio_12)
     return base * corr
+
+
+def size_grid_critical_energies(radii, material: Material, wall, structure=None,
+                                method: str = "hertz", criterion: str = "pressure",
+                                correction=None, radius_ratios=(1.0,)):
+    """Critical energies (J) on a size grid: (pair (n, n), wall (n,)) — every pair of radii
+    a_i, a_j (m) of ``material``, and every radius against the pipe ``wall`` (its own
+    modulus), by :func:`critical_energy` with ``method``, ``criterion`` and ``correction``.
+
+    ``radius_ratios`` are the a/α the correction tabulates. With a/α = 1 alone (the default
+    table) every pair reads the equal pair's correction, an approximation: under the pressure
+    criterion C varies by < 0.5 % between a/α = 0.5 and 2 (docs/model.md §7; no test bounds
+    it). With several ratios each pair reads its own.
+    """
+    a = np.asarray(radii, float)
+    kw = dict(structure=structure, method=method, criterion=criterion, correction=correction,
+              equal_pair_correction=len(radius_ratios) == 1)
+    pair = critical_energy(a[:, None], a[None, :], material, **kw)
+    with_wall = critical_energy(a, np.inf, material, wall, **kw)
+    return pair, with_wall
 
 
 def yield_velocity(radius_1, radius_2, material_1: Material, material_2=None):
@@ -328,6 +355,17 @@ def huber_axis_stress(z, contact_radius, peak_pressure, poisson_ratio):
     sig_z = -1.0 / (1.0 + zeta**2)
     sig_r = -(1 + poisson_ratio) * (1.0 - zeta * np.arctan2(1.0, zeta)) + 0.5 / (1.0 + zeta**2)
     return peak_pressure * sig_r, peak_pressure * sig_z
+
+
+def huber_axis_fall_depth(fraction):
+    """Depth below the contact over a_c (–) at which |σ_z| on the axis has fallen to
+    ``fraction`` of p0 under the Hertz pressure: 1/(1 + ζ²) = f, ζ = (1/f − 1)^{1/2}
+    (Johnson eq. 3.45; a half-space value, √99 ≈ 9.95 at 1 %)."""
+    f = np.asarray(fraction, float)
+    if np.any((f <= 0) | (f > 1)):
+        from .errors import ParameterError
+        raise ParameterError(f"fraction = {fraction!r}: allowed range (0, 1]")
+    return np.sqrt(1.0 / f - 1.0)
 
 
 def huber_surface_stress(r, contact_radius, peak_pressure, poisson_ratio):

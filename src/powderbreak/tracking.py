@@ -343,6 +343,13 @@ class BendImpacts:
         np.add.at(out, self.impacts["size"], w[self.impacts["entry"]])
         return out
 
+    def largest_normal_speed(self):
+        """Largest normal impact speed (m/s) per size in the bend, over every entry point and
+        impact; 0 for a size that never touches the wall."""
+        out = np.zeros(len(self.radii))
+        np.maximum.at(out, self.impacts["size"], self.impacts["normal_speed"])
+        return out
+
     def survival(self, probability):
         """Per size, the mean over entry points of Π_k (1 − P_k) over that particle's
         impacts, for breakage probabilities P_k (one per impact): 1 − this is the fraction

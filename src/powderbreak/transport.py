@@ -452,3 +452,60 @@ def solve_wall_impact(upsilon_, epsilon, theta_max=np.inf, *, profile="tanh", st
     return WallImpact(hit=hit, normal_speed=float(np.sqrt(eps * ups) * abs(zd_hit)),
                       tau=float(sol.t[-1]), theta=float(sol.y[3, -1]), method=chosen,
                       nfev=int(sol.nfev))
+
+
+@dataclass(frozen=True)
+class ToyProblemImpacts:
+    """The §3 toy problem over a size grid (:func:`toy_problem_impacts`).
+
+    upsilon_axial, upsilon_secondary : Υ of case (i) (3.6) and case (ii) (3.7) (–).
+    scales : the :class:`ImpactScales` of case (i), which the estimate and the solves use.
+    ballistic_bound : the cap of the estimate in units of V0 (–).
+    estimate : :func:`impact_speed_estimate` (m/s).
+    valid : where the toy problem holds: its drift speed (εΥ)^{1/2} V0 below the ballistic
+        bound and the particle smaller than the start depth (a/X_bl < z0).
+    speed : the integrated normal impact speed (m/s): nan where not valid (or not solved), 0
+        where the particle does not reach the wall within the bend.
+    """
+
+    upsilon_axial: np.ndarray
+    upsilon_secondary: np.ndarray
+    scales: ImpactScales
+    ballistic_bound: float
+    estimate: np.ndarray
+    valid: np.ndarray
+    speed: np.ndarray
+
+
+def toy_problem_impacts(radius, density, gas_viscosity, kinematic_viscosity, dean, pipe_radius,
+                        curvature_radius, bend_length, particle_speed, *, profile="tanh",
+                        start_depth=3.0, solve=True, progress=None) -> ToyProblemImpacts:
+    """Wall impacts per particle radius (m) by the report's §3 boundary-layer toy problem.
+
+    Υ of both cases (3.6)/(3.7) from the Dean number ``dean`` (–), pipe radius σ (m) and bend
+    radius L (m); the bounded estimate of case (i) (:func:`impact_speed_estimate`, capped at
+    :func:`ballistic_normal_speed`); and, where the toy problem holds (a small-Stokes theory:
+    it starts a particle at its drift speed, which exceeds the particle's own once
+    (εΥ)^{1/2} exceeds the bound), (3.3–3.5) integrated by :func:`solve_wall_impact` over the
+    bend: a passage of ``bend_length`` (m) at ``particle_speed`` (m/s), θ_max = (l/v)V0/R0 in
+    the problem's angle. ρ_p (kg/m³), μ (Pa s), ν_k (m²/s). ``solve=False`` skips the
+    integration; ``progress`` wraps the loop over sizes (a progress bar).
+    """
+    a = np.asarray(radius, float)
+    args = (a, density, gas_viscosity, kinematic_viscosity, dean, pipe_radius, curvature_radius)
+    ups_i = upsilon_from_dean(*args, case="axial")
+    ups_ii = upsilon_from_dean(*args, case="secondary")
+    sc = impact_scales("axial", dean, pipe_radius, curvature_radius, kinematic_viscosity)
+    theta_max = bend_length / particle_speed * sc.speed_scale / sc.curvature_scale
+    depth = a / sc.boundary_layer                 # the particle's radius in layer thicknesses
+    cap = float(ballistic_normal_speed(sc.curvature_scale, pipe_radius))
+    estimate = sc.speed_scale * impact_speed_estimate(ups_i, sc.epsilon, depth, profile, cap)
+    valid = (np.sqrt(sc.epsilon * ups_i) < cap) & (depth < start_depth)
+    speed = np.full(len(a), np.nan)
+    if solve:
+        sizes = np.nonzero(valid)[0]
+        for i in (sizes if progress is None else progress(sizes)):
+            w = solve_wall_impact(ups_i[i], sc.epsilon, theta_max, profile=profile,
+                                  start_depth=start_depth, contact_depth=depth[i])
+            speed[i] = w.normal_speed * sc.speed_scale if w.hit else 0.0
+    return ToyProblemImpacts(ups_i, ups_ii, sc, cap, estimate, valid, speed)

@@ -167,3 +167,56 @@ def test_rate_from_fraction_inverts_the_survival():
     S = co.rate_from_fraction(f, 0.04)
     np.testing.assert_allclose(1 - np.exp(-S * 0.04), f, rtol=1e-12, atol=1e-15)
     assert np.isfinite(co.rate_from_fraction(1.0, 0.04))
+
+
+def test_wall_impact_energy_is_half_m_vn_squared():
+    # a 50 µm sphere of 300 kg/m³ at 1 m/s: ½ (4/3)π a³ ρ v² = 7.854e-11 J
+    assert float(co.wall_impact_energy(5e-5, RHO, 1.0)) == pytest.approx(
+        0.5 * 4 / 3 * np.pi * 5e-5**3 * RHO, rel=1e-14)
+    assert float(co.wall_impact_energy(5e-5, RHO, 1.0)) == pytest.approx(7.854e-11, rel=1e-4)
+    np.testing.assert_allclose(co.wall_impact_energy([1e-5, 2e-5], RHO, [2.0, 1.0]),
+                               np.array([4.0, 8.0]) * sphere_mass(1e-5, RHO) * 0.5, rtol=1e-14)
+
+
+class _Impacts:
+    """The part of tracking.BendImpacts the wall breakage reads: one impact of each size."""
+
+    def __init__(self, radii, speeds):
+        self.radii = np.asarray(radii, float)
+        n = len(radii)
+        self.impacts = {"size": np.arange(n), "entry": np.zeros(n, int),
+                        "normal_speed": np.asarray(speeds, float)}
+
+    def wall_breakage(self, probability, weights=None):
+        return np.asarray(probability, float)        # one entry, one impact: P itself
+
+
+def test_bend_breakage_combines_collisions_and_the_wall_as_rates():
+    a, v, N, ec = problem(6)
+    T, speed = 0.04, np.linspace(5.0, 8.0, 6)
+    rel = co.terminal_drift_relative_speeds(v, T)
+    model = co.breakage_model()                       # threshold
+    impacts = _Impacts(a, np.full(6, 2.0))
+    ec_wall = co.wall_impact_energy(a, RHO, 2.0) * np.array([0.5, 0.5, 2, 2, 0.5, 2])
+    b = co.bend_breakage("bend 1", a, rel, RHO, ec, ec_wall, model, impacts=impacts, speed=speed)
+    stats = co.collision_statistics(a, rel, RHO, ec, model)
+    np.testing.assert_array_equal(b.statistics.breakage, stats.breakage)
+    # the threshold breaks the impacts above E_c: fraction 1 per pass, the rate −ln(1 − f)/T
+    # with f capped at CERTAIN = 1 − e^{−30} (30/T, to the round-off of 1 − CERTAIN)
+    np.testing.assert_array_equal(b.wall_fraction, [1, 1, 0, 0, 1, 0])
+    np.testing.assert_array_equal(b.wall_rate, co.rate_from_fraction(b.wall_fraction, T))
+    np.testing.assert_allclose(b.wall_rate, np.array([30, 30, 0, 0, 30, 0]) / T, rtol=1e-5)
+    J = N * speed
+    np.testing.assert_allclose(b.concentration(J), N, rtol=1e-15)
+    S = b.selection_rate(J)
+    np.testing.assert_allclose(S, stats.selection_rate(N) + b.wall_rate, rtol=1e-14)
+    np.testing.assert_allclose(b.broken_fraction(J), 1 - np.exp(-S * T), rtol=1e-14)
+    # S is linear in J: the Jacobian is exact for any step
+    dJ = np.zeros(6)
+    dJ[2] = 0.3 * J[2]
+    np.testing.assert_allclose(b.selection_rate(J + dJ) - S, b.selection_jacobian(J) @ dJ,
+                               rtol=1e-10, atol=1e-12 * S.max())
+    none = co.bend_breakage("bend 1", a, rel, RHO, ec, ec_wall, model, speed=speed)
+    assert np.all(none.wall_fraction == 0) and np.all(none.wall_rate == 0)
+    line = co.LineBreakage(J, (b, none))
+    assert line.bend("bend 1") is b

@@ -176,3 +176,50 @@ def test_two_cylinders():
     cyl = -float(hz.cylinder_axis_stress(z, ac, 1.0))
     sph = -float(hz.huber_axis_stress(z, ac, 1.0, 0.3)[1])
     assert cyl == pytest.approx(1 / np.sqrt(101)) and sph == pytest.approx(1 / 101)
+
+
+def test_size_grid_critical_energies_reads_every_pair_and_the_wall():
+    from powderbreak.parameters import Wall
+    wall = Wall()
+    a = np.geomspace(5e-6, 5e-4, 5)
+    pair, with_wall = hz.size_grid_critical_energies(a, TABLE3, wall)
+    A, B = np.meshgrid(a, a, indexing="ij")
+    np.testing.assert_array_equal(pair, hz.critical_energy(A, B, TABLE3))
+    np.testing.assert_array_equal(with_wall, hz.critical_energy(a, np.inf, TABLE3, wall))
+    # a correction depending on a/α: with a/α = 1 alone tabulated, every pair reads the equal
+    # pair's C; with several, each its own; the wall reads s = 2σ_f/E* at a/α = 1
+    def correction(t, s, criterion, poisson, q):
+        return 1.0 + 0.1 * q + 10 * s
+    s_pair = TABLE3.failure_stress / float(hz.effective_modulus_from_pair(TABLE3))
+    s_wall = 2 * TABLE3.failure_stress / float(hz.effective_modulus_from_pair(TABLE3, wall))
+    kw = dict(method="fem", correction=correction)
+    one, one_wall = hz.size_grid_critical_energies(a, TABLE3, wall, **kw)
+    np.testing.assert_allclose(one / pair, 1.1 + 10 * s_pair, rtol=1e-14)
+    np.testing.assert_allclose(one_wall / with_wall, 1.1 + 10 * s_wall, rtol=1e-14)
+    own, _ = hz.size_grid_critical_energies(a, TABLE3, wall, radius_ratios=(0.5, 1.0, 2.0), **kw)
+    np.testing.assert_allclose(own / pair, 1.0 + 0.1 * A / B + 10 * s_pair, rtol=1e-14)
+
+
+def test_huber_axis_fall_depth():
+    nu = 0.3
+    assert float(hz.huber_axis_fall_depth(0.01)) == np.sqrt(99.0)
+    f = np.array([0.5, 0.1, 0.01, 1e-4])
+    zeta = hz.huber_axis_fall_depth(f)
+    _, sz = hz.huber_axis_stress(zeta, 1.0, 1.0, nu)
+    np.testing.assert_allclose(-sz, f, rtol=1e-12)
+    assert float(hz.huber_axis_fall_depth(1.0)) == 0.0          # at the surface
+    from powderbreak.errors import ParameterError
+    for bad in (0.0, 1.5):
+        with pytest.raises(ParameterError, match="fraction"):
+            hz.huber_axis_fall_depth(bad)
+
+
+def test_equal_pair_contact_ratio_at_failure():
+    s = TABLE3.failure_stress / float(hz.effective_modulus_from_pair(TABLE3))
+    assert float(hz.equal_pair_failure_contact_ratio(s)) == pytest.approx(
+        float(hz.failure_contact_ratio(5e-5, 5e-5, TABLE3)), rel=1e-14)
+    # (5.4): a_c = (a* z_f)^{1/2} with z_f of (5.7), a* = a/2
+    e_star = float(hz.effective_modulus_from_pair(TABLE3))
+    zf = float(hz.failure_approach(2.5e-5, e_star, TABLE3.failure_stress))
+    assert float(hz.equal_pair_failure_contact_ratio(s)) == pytest.approx(
+        np.sqrt(2.5e-5 * zf) / 5e-5, rel=1e-13)

@@ -44,6 +44,22 @@ def test_ballistic_oracle_and_billiard_spacing():
     np.testing.assert_allclose(res.exit_speed, v, rtol=1e-12)
 
 
+def test_largest_normal_speed_per_size():
+    """Ballistic: the hardest hit of a size is at least the in-plane oracle's largest
+    v sin α, no faster than the particle, and 0 for a size that never touches the wall."""
+    import dataclasses
+    a, v = 1e-4, 20.0
+    res = tk.track_bend([a], 1000.0, NO_GAS, BEND, v, rebound=ELASTIC, drag="stokes")
+    X, Z = entry_positions(tk.EntryRule(), a)
+    plane = np.abs(Z) < 1e-15
+    oracle = v * np.sin(np.arccos((R_B + X[plane]) / (R_B + SIGMA - a)))
+    vmax = res.largest_normal_speed()
+    assert vmax.shape == (1,) and vmax[0] == res.impacts["normal_speed"].max()
+    assert oracle.max() * (1 - 1e-7) <= vmax[0] <= v
+    none = dataclasses.replace(res, impacts={k: x[:0] for k, x in res.impacts.items()})
+    np.testing.assert_array_equal(none.largest_normal_speed(), [0.0])
+
+
 def test_speeds_stay_within_their_bounds():
     """No normal impact faster than the particle; no particle faster than max(entry, gas)."""
     a = np.geomspace(5e-6, 5e-4, 7)

@@ -163,3 +163,52 @@ def test_inertial_particle_hits_with_order_one_speed(ups):
 def test_wall_impact_horizon_stops_at_bend_end():
     w = tr.solve_wall_impact(1e-2, 1e-3, theta_max=0.5)
     assert not w.hit and w.theta == pytest.approx(0.5, rel=1e-6)
+
+
+def _toy(**kw):
+    """The §3 toy problem over a size grid at Table 3 (De of (2.5) at W̄ = 3 m/s, σ = 5 cm,
+    L = 1 m, a 90° bend passed at 0.75 m/s)."""
+    from powderbreak import flow as fl
+    de = float(fl.dean_number_from_mean_speed(3.0, 0.05, 1.0, NU_K))
+    a = np.geomspace(5e-6, 5e-4, 9)
+    args = dict(radius=a, density=RHO_P, gas_viscosity=MU, kinematic_viscosity=NU_K, dean=de,
+                pipe_radius=0.05, curvature_radius=1.0, bend_length=np.pi / 2,
+                particle_speed=0.75)
+    args.update(kw)
+    return a, de, tr.toy_problem_impacts(**args)
+
+
+def test_toy_problem_over_sizes_is_the_report_s_section_3():
+    a, de, toy = _toy()
+    for case, ups in (("axial", toy.upsilon_axial), ("secondary", toy.upsilon_secondary)):
+        np.testing.assert_allclose(ups, tr.upsilon_from_dean(a, RHO_P, MU, NU_K, de, 0.05, 1.0,
+                                                             case=case), rtol=1e-15)
+    sc = toy.scales
+    assert toy.ballistic_bound == pytest.approx(np.sqrt(1 - (1.0 / 1.05) ** 2), rel=1e-14)
+    # the estimate in m/s, capped at the ballistic bound (docs/model.md §3)
+    assert np.all(toy.estimate <= toy.ballistic_bound * sc.speed_scale * (1 + 1e-14))
+    # solved only where the toy problem holds: drift below the bound, a/X_bl below z0
+    np.testing.assert_array_equal(toy.valid, (np.sqrt(sc.epsilon * toy.upsilon_axial)
+                                              < toy.ballistic_bound)
+                                  & (a / sc.boundary_layer < 3.0))
+    assert np.all(np.isnan(toy.speed[~toy.valid])) and np.all(toy.speed[toy.valid] >= 0)
+    # inertial crossing: at Υ ≥ 1 the solve gives 0.3–1.5× the estimate (docs/model.md §3)
+    inertial = toy.valid & (toy.upsilon_axial >= 1) & (toy.speed > 0)
+    assert inertial.sum() >= 2
+    assert np.all((toy.speed[inertial] / toy.estimate[inertial] > 0.3)
+                  & (toy.speed[inertial] / toy.estimate[inertial] < 1.5))
+
+
+def test_toy_problem_bend_enters_through_its_passage_time():
+    """Only l/v, the time in the bend, sets the horizon θ_max; a longer bend lets slower
+    particles reach the wall and does not change an impact already made."""
+    _, _, toy = _toy()
+    _, _, same = _toy(bend_length=np.pi, particle_speed=1.5)
+    np.testing.assert_array_equal(same.speed, toy.speed)
+    _, _, longer = _toy(bend_length=100 * np.pi / 2)
+    hit = toy.speed > 0
+    np.testing.assert_allclose(longer.speed[hit], toy.speed[hit], rtol=1e-6)
+    assert np.sum(longer.speed > 0) > np.sum(hit)
+    _, _, unsolved = _toy(solve=False)
+    assert np.all(np.isnan(unsolved.speed))
+    np.testing.assert_array_equal(unsolved.estimate, toy.estimate)

@@ -81,6 +81,16 @@ class CorrectionTable:
                                  f"t/a = {t:g}, σ_f/E* = {s:g}, a/α = {q:g}")
         return float(np.exp(data))
 
+    def deviation_limit(self, wall_thickness, criterion="pressure", tolerance=0.05) -> float:
+        """Smallest tabulated σ_f/E* (–) at which the equal pair's C for the wall t/a departs
+        from the solid sphere's by more than ``tolerance`` (relative); nan if nowhere."""
+        i, solid = self.walls.index(wall_thickness), self.walls.index(1.0)
+        equal = self.ratios.index(1.0)
+        v = np.asarray(self.values[criterion])[:, equal]
+        c, ref = v[i], v[solid]
+        off = np.nonzero(np.isfinite(c) & (np.abs(c / ref - 1) > tolerance))[0]
+        return float(self.strengths[off[0]]) if off.size else float("nan")
+
     def provider(self):
         """This table as the correction C(t/a, s, criterion, ν, a/α) that
         :func:`powderbreak.hertz.critical_energy` takes (``correction=``); a Poisson's ratio

@@ -100,3 +100,24 @@ def largest_tension(solution) -> Tension:
     else:
         place = "interior"
     return Tension(float(s1[k]), float(r), float(z), place)
+
+
+def failure_starts(solution, state, contact_radius) -> dict:
+    """Where each failure criterion's measure peaks in one contact solution: criterion →
+    (r, depth below the pole, place), lengths in units of the sphere radius a.
+
+    ``pressure`` at the largest contact pressure (on the surface); ``von_mises`` at the
+    largest nodal von Mises stress ('inner wall', 'below the surface' when deeper than
+    0.05 a_c, else 'surface'); ``tension`` at :func:`largest_tension`. ``solution`` is the
+    stress of ``state`` (``ContactProblem.stress(state)``), ``contact_radius`` a_c/a.
+    """
+    field = solution.nodal_field()
+    x = solution.problem.scalar_basis.doflocs
+    k = int(np.argmax(field.von_mises()))
+    tension = largest_tension(solution)
+    inner = solution.problem.sphere.inner_radius
+    vm_place = ("inner wall" if inner > 0 and abs(np.hypot(*x[:, k]) - inner) < 1e-6
+                else "below the surface" if 1 - x[1, k] > 0.05 * contact_radius else "surface")
+    return {"pressure": (float(state.radii[int(np.argmax(state.pressure))]), 0.0, "surface"),
+            "von_mises": (float(x[0, k]), float(1 - x[1, k]), vm_place),
+            "tension": (tension.r, 1 - tension.z, tension.place)}
