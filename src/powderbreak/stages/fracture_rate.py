@@ -52,47 +52,6 @@ def _requires(o):
     return extra + (("drift_velocity", "flow") if o.kernel == "terminal_drift" else ())
 
 
-@dataclass(frozen=True)
-class BendBreakage:
-    """One bend: its label, the residence time T (s) the rates are averaged over, the
-    collision statistics (kernel per T), the wall breakage per pass and its rate S_wall (1/s),
-    and the mean axial speed per size (m/s), which turns the flux into a concentration."""
-
-    label: str
-    residence_time: float
-    statistics: co.CollisionStatistics
-    wall_fraction: np.ndarray
-    wall_rate: np.ndarray
-    speed: np.ndarray
-
-    def concentration(self, flux):
-        """Number per m³ (1/m³) of a number flux per area J (1/(m² s)): J/v."""
-        return cv.number_density(flux, self.speed)
-
-    def selection_rate(self, flux):
-        """S_i (1/s) at the flux distribution J: collisions at N = J/v, and the wall."""
-        return self.statistics.selection_rate(self.concentration(flux)) + self.wall_rate
-
-    def selection_jacobian(self, flux):
-        """∂S_i/∂J_j = K_ij I_ij / v_j (1/(s m⁻² s⁻¹))."""
-        return self.statistics.kernel * self.statistics.breakage / self.speed[None, :]
-
-    def broken_fraction(self, flux):
-        """Fraction of each size broken in one pass at the flux J, 1 − e^{−S T} (–)."""
-        return -np.expm1(-self.selection_rate(flux) * self.residence_time)
-
-
-@dataclass(frozen=True)
-class LineBreakage:
-    """The inlet number flux per pipe area J (1/(m² s)) and the breakage of every bend."""
-
-    inlet_flux: np.ndarray
-    bends: tuple
-
-    def bend(self, label):
-        return next(b for b in self.bends if b.label == label)
-
-
 def breakage_model(o) -> co.BreakageModel:
     """The scene's breakage model with its parameters from the options."""
     spec = co.BREAKAGE_MODELS[o.breakage_model]
@@ -101,18 +60,17 @@ def breakage_model(o) -> co.BreakageModel:
 
 def critical_energies(ctx):
     """(pair (n, n), wall (n,)) critical energies (J) by the scene's method: Hertz (5.8) from
-    stage ``hertz``, or its finite-element correction from the table of ``corrected_energy``."""
+    stage ``hertz``, or its finite-element correction from the table of ``corrected_energy``;
+    times the scene's ``critical_energy_scale``."""
     o, p = ctx.options, ctx.params
     crit = ctx.inputs["critical_energy"]
     k = o.critical_energy_scale
     if o.energy_method == "hertz":
         return k * crit.energy, k * crit.wall
     table = ctx.inputs["corrected_energy"]
-    a = ctx.radii
-    kw = dict(structure=p.structure, method=o.energy_method, criterion=o.criterion,
-              correction=table.provider(), equal_pair_correction=len(table.ratios) == 1)
-    pair = hz.critical_energy(a[:, None], a[None, :], p.material, **kw)
-    wall = hz.critical_energy(a, np.inf, p.material, p.line.wall, **kw)
+    pair, wall = hz.size_grid_critical_energies(
+        ctx.radii, p.material, p.line.wall, p.structure, method=o.energy_method,
+        criterion=o.criterion, correction=table.provider(), radius_ratios=table.ratios)
     return k * pair, k * wall
 
 
@@ -129,12 +87,13 @@ def _relative(ctx, seg, T):
 
 def relative_speeds(ctx, line, inlet) -> dict:
     """The relative speeds of sizes in every bend (label → RelativeSpeeds, with the bend's
-    residence time): they depend on the transport only, not on the breakage model."""
+    residence time: the inlet-volume mean of the sizes' own): they depend on the transport
+    only, not on the breakage model."""
     return {seg.label: _relative(ctx, seg, float(seg.residence_time @ inlet.volume_fraction))
             for seg in line.bends}
 
 
-def compute(ctx, relative=None) -> LineBreakage:
+def compute(ctx, relative=None) -> co.LineBreakage:
     """Collision statistics and wall breakage of every bend (core calls only); ``relative``
     (from :func:`relative_speeds`) spares recomputing the relative speeds, as a fit does."""
     o, p = ctx.options, ctx.params
@@ -145,84 +104,118 @@ def compute(ctx, relative=None) -> LineBreakage:
     mass_flow = p.conditions.solids_mass_flow_rate(p.line.area, p.gas.density)
     flux = cv.number_flux(a, inlet.volume_fraction, rho, mass_flow, p.line.area)
     relative = relative_speeds(ctx, line, inlet) if relative is None else relative
-    bends = []
-    for seg in line.bends:
-        # one residence time per bend: the inlet-volume mean of the sizes' own
-        rel = relative[seg.label]
-        T = rel.residence_time
-        stats = co.collision_statistics(a, rel, rho, ec_pair, model, o.split)
-        wall = (co.wall_breakage(seg.impacts, ec_wall, model, rho) if o.wall_impacts == "on"
-                else np.zeros_like(a))
-        bends.append(BendBreakage(seg.label, T, stats, wall, co.rate_from_fraction(wall, T),
-                                  seg.mean_speed))
-    return LineBreakage(flux, tuple(bends))
+    bends = tuple(co.bend_breakage(seg.label, a, relative[seg.label], rho, ec_pair, ec_wall,
+                                   model, o.split,
+                                   impacts=seg.impacts if o.wall_impacts == "on" else None,
+                                   speed=seg.mean_speed)
+                  for seg in line.bends)
+    return co.LineBreakage(flux, bends)
 
 
-def _first_bend_rates(result: LineBreakage):
+@dataclass(frozen=True)
+class FirstBendRates:
+    """The first bend at the inlet distribution: concentrations N (1/m³), collisional
+    selection rates S (1/s), collisions per particle K N (1/s), broken fractions per pass by
+    collisions alone and by both mechanisms (–)."""
+
+    bend: co.BendBreakage
+    number: np.ndarray
+    selection: np.ndarray
+    collisions: np.ndarray
+    collision_broken: np.ndarray
+    broken: np.ndarray
+
+
+def first_bend_rates(result: co.LineBreakage) -> FirstBendRates:
     b = result.bends[0]
     N = b.concentration(result.inlet_flux)
-    return b, N, b.statistics.selection_rate(N)
+    S = b.statistics.selection_rate(N)
+    return FirstBendRates(b, N, S, b.statistics.kernel @ N, -np.expm1(-S * b.residence_time),
+                          b.broken_fraction(result.inlet_flux))
 
 
-def run(ctx) -> StageResult:
-    result = compute(ctx)
-    res = StageResult(outputs={"fracture_rate": result})
-    model = breakage_model(ctx.options)
-    a = ctx.radii
+def summarise(res, ctx, result: co.LineBreakage, model: co.BreakageModel):
+    """Quantities and the table of the first bend at the inlet distribution."""
     q = res.quantities
     q["breakage_model"] = Quantity(model.name, "", model.source)
     q["energy_method"] = Quantity(ctx.options.energy_method, "", "critical energy: Hertz (5.8) "
                                   "or its finite-element correction")
     if not result.bends:
-        res.notes.append("No bends: no collisions from the drift and no wall impacts; nothing "
-                         "breaks in this model.")
-        return res
-    b, N, S = _first_bend_rates(result)
+        return
+    r = first_bend_rates(result)
+    b, N, S = r.bend, r.number, r.selection
     y = ctx.inputs["inlet_psd"].volume_fraction
-    masses = sphere_mass(a, ctx.params.material.density)
-    collide = -np.expm1(-S * b.residence_time)
-    both = b.broken_fraction(result.inlet_flux)
-    collisions = b.statistics.kernel @ N
     q["max_selection_rate"] = Quantity(float(S.max()), "1/s", "largest collisional breakage "
                                        "rate per particle, first bend, inlet distribution")
-    q["breakage_per_bend"] = Quantity(float(both @ y), "–", "mass fraction broken in one pass "
-                                      "of the first bend at the inlet distribution (collisions "
-                                      "and wall impacts)")
-    q["collision_breakage_per_bend"] = Quantity(float(collide @ y), "–", "of which by "
+    q["breakage_per_bend"] = Quantity(float(r.broken @ y), "–", "mass fraction broken in one "
+                                      "pass of the first bend at the inlet distribution "
+                                      "(collisions and wall impacts)")
+    q["collision_breakage_per_bend"] = Quantity(float(r.collision_broken @ y), "–", "of which by "
                                                 "particle–particle collisions alone")
     q["wall_breakage_per_bend"] = Quantity(float(b.wall_fraction @ y), "–", "of which by wall "
                                            "impacts alone")
     with np.errstate(divide="ignore", invalid="ignore"):
-        frac = np.where(collisions > 0, S / collisions, 0.0)
+        frac = np.where(r.collisions > 0, S / r.collisions, 0.0)
     q["breaking_fraction_of_collisions"] = Quantity(
-        float(np.sum(frac * N * collisions) / max(np.sum(N * collisions), 1e-300)), "–",
+        float(np.sum(frac * N * r.collisions) / max(np.sum(N * r.collisions), 1e-300)), "–",
         "fraction of the collisions between particles that break one")
-    wall_wins = a[b.wall_rate > S]
-    res.answers["collisions"] = (
-        f"With the {model.name} model on the {ctx.options.energy_method} critical energy, "
-        f"{100 * q['breaking_fraction_of_collisions'].value:.3g} % of the collisions between "
-        f"particles in the first bend break one, and "
-        f"{100 * q['breakage_per_bend'].value:.3g} % of the mass breaks in one pass of it at "
-        f"the inlet distribution: {100 * q['collision_breakage_per_bend'].value:.3g} % by "
-        f"collisions and {100 * q['wall_breakage_per_bend'].value:.3g} % by wall impacts. "
-        + (f"Wall impacts dominate for radii ≥ {wall_wins.min() * 1e6:.3g} µm."
-           if wall_wins.size else "Collisions between particles dominate at every size."))
-    res.notes.append("Wall impacts dominate the breakage for radii ≥ "
-                     f"{wall_wins.min() * 1e6:.3g} µm." if wall_wins.size else
-                     "Particle–particle collisions dominate the breakage at every size"
-                     + ("" if ctx.options.wall_impacts == "on" else " (the wall term is off)")
-                     + ".")
-    res.notes.append(f"Breakage parameters: {model.name} {model.parameters}; energy scale the "
-                     f"{ctx.options.energy_method} critical energy with σ_f = "
-                     f"{ctx.params.material.failure_stress:.3g} Pa (sources in the inputs "
-                     "table).")
     res.tables["fracture_rate"] = Table(
-        {"radius": a, "collision_rate": collisions, "selection_rate": S, "wall_rate": b.wall_rate,
-         "wall_fraction_per_pass": b.wall_fraction, "broken_per_pass": both,
-         "fracture_rate": N * S, "mass": masses},
+        {"radius": ctx.radii, "collision_rate": r.collisions, "selection_rate": S,
+         "wall_rate": b.wall_rate, "wall_fraction_per_pass": b.wall_fraction,
+         "broken_per_pass": r.broken, "fracture_rate": N * S,
+         "mass": sphere_mass(ctx.radii, ctx.params.material.density)},
         {"radius": "m", "collision_rate": "1/s", "selection_rate": "1/s", "wall_rate": "1/s",
          "fracture_rate": "1/(m³ s)", "mass": "kg"},
         "collisions and breakage per particle in the first bend, inlet size distribution")
+
+
+def _wall_dominated_radii(ctx, result):
+    r = first_bend_rates(result)
+    return ctx.radii[r.bend.wall_rate > r.selection]
+
+
+def collisions_answer(ctx, model, q, wall_wins) -> str:
+    """The answer 'With the … model on the … critical energy, … % of the collisions between
+    particles in the first bend break one, and … % of the mass breaks in one pass …'."""
+    pct = lambda key: f"{100 * q[key].value:.3g}"
+    return (f"With the {model.name} model on the {ctx.options.energy_method} critical energy, "
+            f"{pct('breaking_fraction_of_collisions')} % of the collisions between particles in "
+            f"the first bend break one, and {pct('breakage_per_bend')} % of the mass breaks in "
+            f"one pass of it at the inlet distribution: {pct('collision_breakage_per_bend')} % "
+            f"by collisions and {pct('wall_breakage_per_bend')} % by wall impacts. "
+            + (f"Wall impacts dominate for radii ≥ {wall_wins.min() * 1e6:.3g} µm."
+               if wall_wins.size else "Collisions between particles dominate at every size."))
+
+
+def dominant_mechanism_note(ctx, wall_wins) -> str:
+    """The note 'Wall impacts dominate the breakage for radii ≥ …' or 'Particle–particle
+    collisions dominate the breakage at every size'."""
+    if wall_wins.size:
+        return f"Wall impacts dominate the breakage for radii ≥ {wall_wins.min() * 1e6:.3g} µm."
+    return ("Particle–particle collisions dominate the breakage at every size"
+            + ("" if ctx.options.wall_impacts == "on" else " (the wall term is off)") + ".")
+
+
+def breakage_parameters_note(ctx, model) -> str:
+    """The note 'Breakage parameters: … ; energy scale the … critical energy with σ_f = …'."""
+    return (f"Breakage parameters: {model.name} {model.parameters}; energy scale the "
+            f"{ctx.options.energy_method} critical energy with σ_f = "
+            f"{ctx.params.material.failure_stress:.3g} Pa (sources in the inputs table).")
+
+
+def run(ctx) -> StageResult:
+    result = compute(ctx)
+    model = breakage_model(ctx.options)
+    res = StageResult(outputs={"fracture_rate": result})
+    summarise(res, ctx, result, model)
+    if not result.bends:
+        res.notes.append("No bends: no collisions from the drift and no wall impacts; nothing "
+                         "breaks in this model.")
+        return res
+    wall_wins = _wall_dominated_radii(ctx, result)
+    res.answers["collisions"] = collisions_answer(ctx, model, res.quantities, wall_wins)
+    res.notes.append(dominant_mechanism_note(ctx, wall_wins))
+    res.notes.append(breakage_parameters_note(ctx, model))
     return res
 
 
@@ -231,7 +224,8 @@ def figures(result, ctx):
     line = result.outputs["fracture_rate"]
     if not line.bends:
         return []
-    b, N, S = _first_bend_rates(line)
+    r = first_bend_rates(line)
+    b, S = r.bend, r.selection
     fig, ax = new_figure()
     a = micrometres(ctx.radii)
     ax.loglog(a, np.where(S > 0, S, np.nan), label="particle–particle collisions")

@@ -54,12 +54,9 @@ def bend_summary(seg):
     speed (m/s), mean time before the first contact (s), and the quadrature error of the hit
     fraction."""
     imp = seg.impacts
-    n = len(imp.radii)
-    vmax = np.zeros(n)
-    np.maximum.at(vmax, imp.impacts["size"], imp.impacts["normal_speed"])
     hit = np.isfinite(imp.first_contact_time)
     return {"hit_fraction": imp.hit_fraction(), "impacts_per_particle": imp.impacts_per_particle(),
-            "max_normal_speed": vmax, "first_contact_time": imp.mean_first_contact_time(),
+            "max_normal_speed": imp.largest_normal_speed(), "first_contact_time": imp.mean_first_contact_time(),
             "hit_fraction_error": imp.quadrature_error(hit)}
 
 

@@ -24,8 +24,10 @@ class StressDepthOptions:
                               doc="largest hollow–solid difference (over p0) for 'solid holds'")
 
 
-def run(ctx) -> StageResult:
-    from ..fem.depth import run_depth_study, verdict
+def compute(ctx):
+    """The depth study (fem.depth) over the option walls and the scene's own, and a_c/a of an
+    equal pair of the scene's particles when p0 reaches the contact yield stress (hertz)."""
+    from ..fem.depth import run_depth_study
     o, p = ctx.options, ctx.params
     walls = list(o.walls)
     own = p.structure.wall_thickness_ratio if p.structure.kind == "hollow" else None
@@ -34,26 +36,20 @@ def run(ctx) -> StageResult:
     study = run_depth_study(tuple(sorted(walls, reverse=True)), o.contact_over_thickness,
                             p.material.poisson_ratio, order=o.element_order, support=o.support,
                             tolerance=o.tolerance, progress=ctx.progress)
-    res = StageResult(outputs={"stress_depth": study})
-    # the real contact at failure: equal pair at p0 = σ_f, a_c/a = π σ_f/(4 E*) (5.4, 5.7)
-    e_star = float(hz.effective_modulus_from_pair(p.material))
-    real_ac = np.pi * p.material.contact_yield_stress / (4 * e_star)
-    q = res.quantities
-    q["contact_radius_at_failure"] = Quantity(real_ac, "a", "a_c/a of an equal pair at p0 = σ_f")
-    for t in study.walls():
-        lim = study.limits[t]
-        q[f"limit_t{t:g}"] = Quantity(lim if np.isfinite(lim) else None, "a_c/t",
-                                      f"a_c/t where hollow (t/a = {t:g}) and solid differ by "
-                                      f"{100 * o.tolerance:g} % of p0 (none: not reached)")
-    res.notes += verdict(study, real_ac, own)
-    smallest = min((c for c in study.cases if c.wall_thickness is None),
-                   key=lambda c: c.contact_radius)
-    vm_depth = smallest.depths["von_mises"][0.01] / smallest.contact_radius
-    res.answers["solid_sphere"] = " ".join(
-        [n for n in res.notes if n.startswith("The particles")]
-        + [f"The 1 % von Mises depth is about {vm_depth:.3g} a_c for a solid sphere, against "
-           "√99 ≈ 10 a_c for |σ_z| (the report's cylinders reach much deeper, (5.9))."]
-        + [n for n in res.notes if "stops holding" in n][:3])
+    # the real contact at failure: equal pair at p0 = σ_f (5.4, 5.7)
+    real_ac = float(hz.failure_contact_ratio(1.0, 1.0, p.material,
+                                             stress=p.material.contact_yield_stress))
+    return study, real_ac, own
+
+
+def _smallest_solid(study):
+    return min((c for c in study.cases if c.wall_thickness is None),
+               key=lambda c: c.contact_radius)
+
+
+def depth_table(study) -> Table:
+    """Per load case the axis depths of 10 % and 1 % p0, the hollow–solid difference and
+    the largest tension."""
     rows = {k: [] for k in ("wall_thickness", "contact_over_thickness", "contact_radius",
                             "vm_depth_10", "vm_depth_1", "sz_depth_10", "sz_depth_1",
                             "s1_depth_10", "s1_depth_1", "vm_depth_1_over_t", "difference",
@@ -75,14 +71,44 @@ def run(ctx) -> StageResult:
             rows[key].append(val)
     units = {k: "a" for k in rows if "depth" in k and "over" not in k}
     units.update(contact_radius="a", wall_thickness="a", difference="p0", max_tension="p0")
-    res.tables["depth"] = Table(rows, units, "depths (over a) at which von Mises, |σ_z| and |σ1| "
-                                "fall below 10 % and 1 % of p0 on the axis (inf: not within the "
-                                "wall); hollow–solid difference in the contact zone; largest tension")
-    # Oracle: the solid sphere's 1 % depth of |σ_z| against Huber, |σ_z| = p0/(1 + ζ²) = 0.01
-    # at ζ = √99 (a half-space value; the finite sphere shifts it by O(a_c/a)).
+    return Table(rows, units, "depths (over a) at which von Mises, |σ_z| and |σ1| fall below "
+                 "10 % and 1 % of p0 on the axis (inf: not within the wall); hollow–solid "
+                 "difference in the contact zone; largest tension")
+
+
+def solid_sphere_answer(study, notes) -> str:
+    """The answer: the verdict notes ('The particles …', '… stops holding …') and 'The 1 % von
+    Mises depth is about … a_c for a solid sphere, against √99 ≈ 10 a_c for |σ_z|'."""
+    smallest = _smallest_solid(study)
+    vm_depth = smallest.depths["von_mises"][0.01] / smallest.contact_radius
+    return " ".join(
+        [n for n in notes if n.startswith("The particles")]
+        + [f"The 1 % von Mises depth is about {vm_depth:.3g} a_c for a solid sphere, against "
+           "√99 ≈ 10 a_c for |σ_z| (the report's cylinders reach much deeper, (5.9))."]
+        + [n for n in notes if "stops holding" in n][:3])
+
+
+def run(ctx) -> StageResult:
+    from ..fem.depth import verdict
+    o = ctx.options
+    study, real_ac, own = compute(ctx)
+    res = StageResult(outputs={"stress_depth": study})
+    q = res.quantities
+    q["contact_radius_at_failure"] = Quantity(real_ac, "a", "a_c/a of an equal pair at p0 = σ_f")
+    for t in study.walls():
+        lim = study.limits[t]
+        q[f"limit_t{t:g}"] = Quantity(lim if np.isfinite(lim) else None, "a_c/t",
+                                      f"a_c/t where hollow (t/a = {t:g}) and solid differ by "
+                                      f"{100 * o.tolerance:g} % of p0 (none: not reached)")
+    res.notes += verdict(study, real_ac, own)
+    res.answers["solid_sphere"] = solid_sphere_answer(study, res.notes)
+    res.tables["depth"] = depth_table(study)
+    # Oracle: the solid sphere's 1 % depth of |σ_z| against Huber's half-space (the finite
+    # sphere shifts it by O(a_c/a)).
+    smallest = _smallest_solid(study)
     res.checks.append(Check("solid: |σ_z| falls to 1 % p0 at √99 a_c (Huber)",
                             abs(smallest.depths["sigma_z"][0.01] / smallest.contact_radius
-                                / np.sqrt(99) - 1), 0.02))
+                                / hz.huber_axis_fall_depth(0.01) - 1), 0.02))
     res.quantities["unknowns_largest"] = Quantity(max(study.n_dofs.values()), "–",
                                                   "unknowns of the largest mesh")
     return res

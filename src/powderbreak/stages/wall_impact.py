@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import collisions as co
 from .. import transport as tr
-from ..hertz import sphere_mass
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
 from . import STAGES
 
@@ -50,102 +50,122 @@ class WallImpactField:
     impact_energy: np.ndarray
 
 
-def _toy(ctx, flow, bend, speed):
-    """The §3 toy problem per size (the report's analysis): Υ, the bounded estimate and,
-    where valid, the integrated impact speed."""
+@dataclass(frozen=True)
+class _FirstBend:
+    """What :func:`compute` finds in the first bend: the field, the toy problem, the Dean
+    number used, the mean entry speed (m/s) and the impacts of the particles followed."""
+
+    field: WallImpactField
+    toy: tr.ToyProblemImpacts
+    dean: float
+    entry_speed: float
+    impacts: object
+
+
+def compute(ctx) -> _FirstBend | None:
+    """The §3 toy problem per size (transport.toy_problem_impacts) and the largest impacts of
+    the particles followed through the first bend, with their energy ½ m v_n²; ``None``
+    without bends."""
     o, p = ctx.options, ctx.params
-    de = getattr(flow.bends[0], DEAN_DEFINITIONS[o.dean])
-    sigma, gas, mat = p.line.pipe_radius, p.gas, p.material
-    args = (ctx.radii, mat.density, gas.viscosity, gas.kinematic_viscosity, de, sigma,
-            bend.curvature_radius)
-    ups_i = tr.upsilon_from_dean(*args, case="axial")
-    ups_ii = tr.upsilon_from_dean(*args, case="secondary")
-    sc = tr.impact_scales("axial", de, sigma, bend.curvature_radius, gas.kinematic_viscosity)
-    theta_max = bend.length / speed * sc.speed_scale / sc.curvature_scale
-    depth = ctx.radii / sc.boundary_layer
-    cap = float(tr.ballistic_normal_speed(sc.curvature_scale, sigma))
-    estimate = sc.speed_scale * tr.impact_speed_estimate(ups_i, sc.epsilon, depth,
-                                                         o.boundary_layer_profile, cap)
-    valid = (np.sqrt(sc.epsilon * ups_i) < cap) & (depth < o.start_depth)
-    toy = np.full(len(ctx.radii), np.nan)
-    if o.solve:
-        for i in ctx.progress(np.nonzero(valid)[0], desc="wall impact (3.3–3.5)", unit="size"):
-            w = tr.solve_wall_impact(ups_i[i], sc.epsilon, theta_max,
-                                     profile=o.boundary_layer_profile, start_depth=o.start_depth,
-                                     contact_depth=depth[i])
-            toy[i] = w.normal_speed * sc.speed_scale if w.hit else 0.0
-    return de, sc, ups_i, ups_ii, estimate, valid, toy
-
-
-def run(ctx) -> StageResult:
-    p = ctx.params
-    flow, line, crit = (ctx.inputs[k] for k in ("flow", "line_transport", "critical_energy"))
-    res = StageResult()
-    n = len(ctx.radii)
+    flow, line = ctx.inputs["flow"], ctx.inputs["line_transport"]
     if not line.bends:
-        zero = np.zeros(n)
-        res.outputs["wall_impact"] = WallImpactField(ctx.radii, zero, zero, zero, zero,
-                                                     np.zeros(n, bool), zero, zero)
-        res.notes.append("No bends: the wall-impact mechanism of §3 is off.")
-        return res
-    first = line.bends[0]
-    bend = p.line.bends[0]
-    imp = first.impacts
+        return None
+    first, bend, gas = line.bends[0], p.line.bends[0], p.gas
+    de = getattr(flow.bends[0], DEAN_DEFINITIONS[o.dean])
     speed = float(np.mean(first.entry_speed))
-    de, sc, ups_i, ups_ii, estimate, valid, toy = _toy(ctx, flow, bend, speed)
-    vmax = np.zeros(n)
-    np.maximum.at(vmax, imp.impacts["size"], imp.impacts["normal_speed"])
-    energy = 0.5 * sphere_mass(ctx.radii, p.material.density) * vmax**2
-    res.outputs["wall_impact"] = WallImpactField(ctx.radii, ups_i, ups_ii, toy, estimate, valid,
-                                                 vmax, energy)
+    toy = tr.toy_problem_impacts(
+        ctx.radii, p.material.density, gas.viscosity, gas.kinematic_viscosity, de,
+        p.line.pipe_radius, bend.curvature_radius, bend.length, speed,
+        profile=o.boundary_layer_profile, start_depth=o.start_depth, solve=o.solve,
+        progress=lambda it: ctx.progress(it, desc="wall impact (3.3–3.5)", unit="size"))
+    vmax = first.impacts.largest_normal_speed()
+    energy = co.wall_impact_energy(ctx.radii, p.material.density, vmax)
+    field = WallImpactField(ctx.radii, toy.upsilon_axial, toy.upsilon_secondary, toy.speed,
+                            toy.estimate, toy.valid, vmax, energy)
+    return _FirstBend(field, toy, de, speed, first.impacts)
+
+
+def _no_bends(radii) -> WallImpactField:
+    zero = np.zeros(len(radii))
+    return WallImpactField(radii, zero, zero, zero, zero, np.zeros(len(radii), bool), zero, zero)
+
+
+def summarise(res, ctx, run: _FirstBend):
+    """Table, quantities and the bound checks of the first bend."""
+    f, toy, crit = run.field, run.toy, ctx.inputs["critical_energy"]
     res.tables["wall_impact"] = Table(
-        {"radius": ctx.radii, "upsilon_axial": ups_i, "upsilon_secondary": ups_ii,
-         "toy_speed": toy, "toy_estimate": estimate, "toy_valid": valid.tolist(),
-         "impact_speed": vmax, "impact_energy": energy, "critical_energy_wall": crit.wall,
-         "energy_ratio": energy / crit.wall},
+        {"radius": f.radii, "upsilon_axial": f.upsilon_axial,
+         "upsilon_secondary": f.upsilon_secondary, "toy_speed": f.toy_speed,
+         "toy_estimate": f.toy_estimate, "toy_valid": f.toy_valid.tolist(),
+         "impact_speed": f.impact_speed, "impact_energy": f.impact_energy,
+         "critical_energy_wall": crit.wall, "energy_ratio": f.impact_energy / crit.wall},
         {"radius": "m", "toy_speed": "m/s", "toy_estimate": "m/s", "impact_speed": "m/s",
          "impact_energy": "J", "critical_energy_wall": "J"},
         "Υ (3.6)/(3.7), the §3 toy problem where valid, and the largest normal impact of the "
         "particles followed through the first bend")
     q = res.quantities
-    q["dean_number"] = Quantity(de, "–", f"Dean number used ({ctx.options.dean})")
-    q["epsilon"] = Quantity(sc.epsilon, "–", "ε = X_bl/R0, case (i)")
-    q["speed_scale"] = Quantity(sc.speed_scale, "m/s", "V0 of case (i)")
-    crossing = ctx.radii[ups_i >= 1.0]
+    q["dean_number"] = Quantity(run.dean, "–", f"Dean number used ({ctx.options.dean})")
+    q["epsilon"] = Quantity(toy.scales.epsilon, "–", "ε = X_bl/R0, case (i)")
+    q["speed_scale"] = Quantity(toy.scales.speed_scale, "m/s", "V0 of case (i)")
+    crossing = f.radii[f.upsilon_axial >= 1.0]
     q["upsilon_one_radius"] = Quantity(float(crossing.min()) if crossing.size else None,
                                        "m", "smallest radius with Υ ≥ 1, case (i) (none: Υ < 1 "
                                        "at every size)")
-    q["max_impact_speed"] = Quantity(float(vmax.max()), "m/s",
+    q["max_impact_speed"] = Quantity(float(f.impact_speed.max()), "m/s",
                                      "largest normal impact speed, first bend (trajectories)")
-    q["max_energy_ratio"] = Quantity(float(np.max(energy / crit.wall)), "–",
+    q["max_energy_ratio"] = Quantity(float(np.max(f.impact_energy / crit.wall)), "–",
                                      "largest ½mv_n² over the particle–wall critical energy")
-    bound = imp.speed_bound
     res.checks.append(Check("§3 estimate ≤ ballistic bound (1 − (R/(R+σ))²)^½ V0",
-                            float(max(np.max(estimate / sc.speed_scale)
-                                      - tr.ballistic_normal_speed(sc.curvature_scale,
-                                                                  p.line.pipe_radius), 0.0)), 1e-12))
+                            float(max(np.max(f.toy_estimate / toy.scales.speed_scale)
+                                      - toy.ballistic_bound, 0.0)), 1e-12))
     res.checks.append(Check("trajectory impact speed ≤ max(entry, gas speed)",
-                            float(max(np.max(vmax / bound) - 1, 0.0)), 1e-9))
+                            float(max(np.max(f.impact_speed / run.impacts.speed_bound) - 1, 0.0)),
+                            1e-9))
+
+
+def hardest_impact_answer(radii, run: _FirstBend, critical_wall) -> str:
+    """The answer 'Followed through the first bend, particles of … strike the outer wall at up
+    to … m/s …; the hardest impact … times the particle–wall critical energy'."""
+    f, st = run.field, run.impacts.stokes_number
+    vmax, energy = f.impact_speed, f.impact_energy
     top = int(np.argmax(energy))
-    slow = ctx.radii[imp.stokes_number < 0.1]
-    res.answers["wall_impacts"] = (
-        f"Followed through the first bend, particles of {ctx.radii[0] * 1e6:.3g}–"
-        f"{ctx.radii[-1] * 1e6:.3g} µm strike the outer wall at up to {vmax.max():.3g} m/s "
-        f"normal speed (entry speed {speed:.3g} m/s; no impact exceeds its bound). "
+    slow = radii[st < 0.1]
+    return (
+        f"Followed through the first bend, particles of {radii[0] * 1e6:.3g}–"
+        f"{radii[-1] * 1e6:.3g} µm strike the outer wall at up to {vmax.max():.3g} m/s "
+        f"normal speed (entry speed {run.entry_speed:.3g} m/s; no impact exceeds its bound). "
         + (f"Those up to {slow.max() * 1e6:.3g} µm (St < 0.1) follow the gas; the drift and the "
            f"secondary flow bring them to the wall at most at "
-           f"{vmax[imp.stokes_number < 0.1].max():.2g} m/s (the report's §3 regime). "
+           f"{vmax[st < 0.1].max():.2g} m/s (the report's §3 regime). "
            if slow.size else "")
-        + f"The hardest impact, a = {ctx.radii[top] * 1e6:.3g} µm at {vmax[top]:.3g} m/s, "
-        f"carries ½mv_n² = {energy[top]:.3g} J, {energy[top] / crit.wall[top]:.3g} times the "
+        + f"The hardest impact, a = {radii[top] * 1e6:.3g} µm at {vmax[top]:.3g} m/s, "
+        f"carries ½mv_n² = {energy[top]:.3g} J, {energy[top] / critical_wall[top]:.3g} times the "
         "particle–wall critical energy (5.8) with the wall's own modulus. How much that breaks "
         "is the breakage model's (stage fracture_rate).")
-    res.notes.append(
-        f"Υ (case i) runs from {ups_i.min():.2g} to {ups_i.max():.2g}; the §3 toy problem "
-        f"holds (drift below the particle speed) for radii up to "
-        + (f"{ctx.radii[valid].max() * 1e6:.3g} µm" if valid.any() else "none of the sizes")
-        + "; beyond, the trajectories (any Stokes number) replace its unbounded inertial "
-        "estimate τ_p V0²/R0.")
+
+
+def toy_problem_validity_note(radii, field: WallImpactField) -> str:
+    """The note 'Υ (case i) runs from … to …; the §3 toy problem holds … for radii up to …'."""
+    ups, valid = field.upsilon_axial, field.toy_valid
+    return (f"Υ (case i) runs from {ups.min():.2g} to {ups.max():.2g}; the §3 toy problem "
+            f"holds (drift below the particle speed) for radii up to "
+            + (f"{radii[valid].max() * 1e6:.3g} µm" if valid.any() else "none of the sizes")
+            + "; beyond, the trajectories (any Stokes number) replace its unbounded inertial "
+            "estimate τ_p V0²/R0.")
+
+
+def run(ctx) -> StageResult:
+    res = StageResult()
+    first = compute(ctx)
+    if first is None:
+        res.outputs["wall_impact"] = _no_bends(ctx.radii)
+        res.notes.append("No bends: the wall-impact mechanism of §3 is off.")
+        return res
+    res.outputs["wall_impact"] = first.field
+    summarise(res, ctx, first)
+    res.answers["wall_impacts"] = hardest_impact_answer(ctx.radii, first,
+                                                        ctx.inputs["critical_energy"].wall)
+    res.notes.append(toy_problem_validity_note(ctx.radii, first.field))
     return res
 
 
