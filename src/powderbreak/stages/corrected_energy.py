@@ -27,105 +27,99 @@ class CorrectedEnergyOptions:
                                  doc="particle radius the VTU fields are scaled to (SI)")
 
 
-def _deviation_limit(table, wall, criterion, tolerance=0.05):
-    """Smallest σ_f/E* where C departs from the solid sphere's by more than ``tolerance``."""
-    i, solid = table.walls.index(wall), table.walls.index(1.0)
-    equal = table.ratios.index(1.0)
-    v = np.asarray(table.values[criterion])[:, equal]
-    c, ref = v[i], v[solid]
-    off = np.nonzero(np.isfinite(c) & (np.abs(c / ref - 1) > tolerance))[0]
-    return float(table.strengths[off[0]]) if off.size else float("nan")
+@dataclass(frozen=True)
+class _Computed:
+    """The correction table; the scene's σ_f/E* of an equal pair and its wall t/a (1: solid);
+    at the profile contact radius, (wall, contact state) per wall shown, (wall, where failure
+    starts + the von Mises map) per wall, and the VTU files."""
+
+    table: object
+    strength: float
+    wall: float
+    profiles: list
+    starts: list
+    files: dict
 
 
-def _failure_starts(problem, state, ac):
-    """Where each criterion's measure peaks at one load step: (r, depth below the pole, place)
-    in units of a, plus a von Mises map near the contact for the figure."""
-    from ..fem.stress import largest_tension
-    sol = problem.stress(state)
-    field = sol.nodal_field()
-    x = sol.problem.scalar_basis.doflocs
-    k = int(np.argmax(field.von_mises()))
-    tension = largest_tension(sol)
-    inner = sol.problem.sphere.inner_radius
-    vm_place = ("inner wall" if inner > 0 and abs(np.hypot(*x[:, k]) - inner) < 1e-6
-                else "below the surface" if 1 - x[1, k] > 0.05 * ac else "surface")
-    points = {"pressure": (float(state.radii[int(np.argmax(state.pressure))]), 0.0, "surface"),
-              "von_mises": (float(x[0, k]), float(1 - x[1, k]), vm_place),
-              "tension": (tension.r, 1 - tension.z, tension.place)}
-    p, tri, vm = sol.contact_map(3 * ac)   # the figure's window
-    return {"points": points, "p": p, "t": tri, "vm": vm, "p0": state.peak_pressure}
+def _profile_walls(wall):
+    """The walls of the profile figure: the solid, the scene's (if hollow) and t/a = 0.02."""
+    return [None] + sorted({w for w in (None if wall >= 1.0 else wall, 0.02) if w},
+                           reverse=True)
 
 
-def run(ctx) -> StageResult:
+def compute(ctx) -> _Computed:
+    """The correction table (fem.correction) and, at one contact radius, the contact solves
+    of the solid and the hollow spheres: pressure, where failure starts (fem.stress) and the
+    fields for ParaView."""
     from ..fem.contact import sphere_on_plane
     from ..fem.correction import correction_table
     from ..fem.output import vtu_bytes
+    from ..fem.stress import failure_starts
     o, p = ctx.options, ctx.params
     mat = p.material
     ratios = tuple(sorted(set(o.radius_ratios) | {1.0}))
     table = correction_table(mat.poisson_ratio, order=o.element_order, progress=ctx.progress,
                              cache_dir=ctx.cache_dir, use_cache=ctx.use_cache,
                              radius_ratios=ratios)
-    e_star = float(hz.effective_modulus_from_pair(mat))
-    s = mat.failure_stress / e_star          # σ_f of (5.8), as fracture_rate reads it
+    s = mat.failure_stress / float(hz.effective_modulus_from_pair(mat))   # as fracture_rate reads it
     wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
-    res = StageResult(outputs={"corrected_energy": table})
+    ac = o.profile_contact_radius
+    profiles, starts, files = [], [], {}
+    for t in _profile_walls(wall):
+        cp = sphere_on_plane((ac,), t, mat.poisson_ratio, o.element_order)
+        st = cp.solve(ac**2)
+        sol = cp.stress(st)
+        profiles.append((t, st))
+        p_, tri, vm = sol.contact_map(3 * ac)   # the figure's window
+        starts.append((t, {"points": failure_starts(sol, st, ac), "p": p_, "t": tri, "vm": vm,
+                           "p0": st.peak_pressure}))
+        if o.write_vtu:
+            # contact solutions are in units of a (lengths, displacements) and E (stresses)
+            name = "solid" if t is None else f"hollow_t{t:g}"
+            files[f"contact_{name}_ac{ac:g}.vtu"] = vtu_bytes(
+                sol, length=o.field_radius, stress=mat.young_modulus,
+                displacement=o.field_radius)
+    return _Computed(table, s, wall, profiles, starts, files)
+
+
+def _in_range(c: _Computed) -> bool:
+    return c.table.strengths[0] <= c.strength <= c.table.strengths[-1]
+
+
+def summarise(res, ctx, c: _Computed):
+    """Quantities (C of the scene's particles, the 5 % limits per wall), the oracle checks of
+    the solid sphere and the table of C."""
+    table, s, wall = c.table, c.strength, c.wall
     q = res.quantities
     q["strength_ratio"] = Quantity(s, "–", "σ_f/E* of an equal pair of the scene's particles")
-    in_range = table.strengths[0] <= s <= table.strengths[-1]
     for crit in ("pressure", "von_mises"):
-        if in_range and table.walls[0] <= wall:
-            c = table.correction(wall, s, crit)
-            c_solid = table.correction(1.0, s, crit)
-            q[f"correction_{crit}"] = Quantity(c, "–", f"C = E_c/E_r(5.8), criterion {crit}, "
+        if _in_range(c) and table.walls[0] <= wall:
+            q[f"correction_{crit}"] = Quantity(table.correction(wall, s, crit), "–",
+                                               f"C = E_c/E_r(5.8), criterion {crit}, "
                                                f"t/a = {wall:g}")
-            q[f"correction_{crit}_solid"] = Quantity(c_solid, "–", "same for a solid sphere")
-    if in_range:
-        c_rel = q["correction_pressure"].value / q["correction_pressure_solid"].value
-        res.notes.append(
-            f"For the scene's particles (t/a = {wall:g}, σ_f/E* = {s:.3g}, a_c/a ≈ "
-            f"{np.pi * s / 4:.2g} at p0 = σ_f) the corrected critical energy is {c_rel:.4f} × "
-            f"the solid sphere's, i.e. {100 * (c_rel - 1):+.2f} %: close to 1, as the depth "
-            f"check predicts. The solid sphere's own C = "
-            f"{q['correction_pressure_solid'].value:.4f} measures the discretisation of the FE "
-            "energy against (5.8).")
-        res.answers["critical_energy"] = (
-            f"Hertz (5.8) gives E_r = {float(hz.critical_energy(5e-5, 5e-5, mat)):.3g} J for two "
-            f"50 µm particles. The finite-element contact gives for the scene's hollow particles "
-            f"(t/a = {wall:g}) C = E_c/E_r = {q['correction_pressure'].value:.4f} with the report's "
-            f"criterion, {c_rel:.4f} × the solid sphere's: the correction is negligible for Table "
-            "3. It is not for thin walls or large σ_f/E* (the 5 % contour of the correction map); "
-            f"with von Mises = σ_f instead of p0 = σ_f the energy is "
-            f"{q['correction_von_mises'].value:.3g} × (5.8).")
-    else:
-        res.notes.append(f"σ_f/E* = {s:.3g} lies outside the correction table "
-                         f"[{table.strengths[0]:.2g}, {table.strengths[-1]:.2g}]: no correction.")
+            q[f"correction_{crit}_solid"] = Quantity(table.correction(1.0, s, crit), "–",
+                                                     "same for a solid sphere")
     for t in table.walls[:-1]:
-        lim = _deviation_limit(table, t, "pressure")
+        lim = table.deviation_limit(t, "pressure")
         q[f"deviation_limit_t{t:g}"] = Quantity(lim if np.isfinite(lim) else None, "σ_f/E*",
                                                 f"σ_f/E* beyond which C (t/a = "
                                                 f"{t:g}) departs from the solid's by 5 %")
-        if np.isfinite(lim) and lim <= table.strengths[0]:
-            res.notes.append(f"t/a = {t:g}: the correction exceeds 5 % already at the table's "
-                             f"smallest σ_f/E* = {lim:.2g} (a_c/a = {np.pi * lim / 4:.2g}): for "
-                             "so thin a wall the solid-sphere energy does not hold.")
-        elif np.isfinite(lim):
-            res.notes.append(f"t/a = {t:g}: the correction exceeds 5 % for σ_f/E* ≥ {lim:.2g} "
-                             f"(a_c/a ≥ {np.pi * lim / 4:.2g} at failure).")
-        else:
-            res.notes.append(f"t/a = {t:g}: within 5 % of the solid sphere over the whole table "
-                             f"(σ_f/E* ≤ {table.strengths[-1]:.2g}).")
     # Oracle: the solid sphere reproduces (5.8), C = 1, within 2 % at small σ_f/E*.
     equal = table.ratios.index(1.0)
     solid = np.asarray(table.values["pressure"])[table.walls.index(1.0), equal]
     res.checks.append(Check("solid sphere: E_c = E_r(5.8), σ_f/E* ≤ 1e-3", float(np.nanmax(
         np.abs(solid[np.asarray(table.strengths) <= 1e-3] - 1))), 0.02))
     curve = table.curves[(1.0, 1.0)]
-    zf = curve["approach"]
-    ph = hz.contact_force(zf, 1.0, hz.plane_strain_modulus(1.0, mat.poisson_ratio))
+    ph = hz.contact_force(curve["approach"], 1.0,
+                          hz.plane_strain_modulus(1.0, ctx.params.material.poisson_ratio))
     small = curve["contact_radius"] < 0.02
     res.checks.append(Check("solid sphere on a plane: P(z) = Hertz (5.3), a_c/a < 0.02",
                             float(np.max(np.abs(curve["force"][small] / ph[small] - 1))), 0.01))
+    res.tables["correction"] = correction_rows(table)
+
+
+def correction_rows(table) -> Table:
+    """C of every (t/a, a/α, σ_f/E*) of the table, one row each."""
     rows = {"wall_thickness": [], "radius_ratio": [], "strength_ratio": []}
     for crit in table.values:
         rows[f"C_{crit}"] = []
@@ -137,36 +131,87 @@ def run(ctx) -> StageResult:
                 rows["strength_ratio"].append(sj)
                 for crit, v in table.values.items():
                     rows[f"C_{crit}"].append(float(np.asarray(v)[i, k, j]))
-    res.tables["correction"] = Table(rows, {}, "C = E_c/E_r(5.8) for equal pairs; t/a = 1 is "
-                                     "the solid sphere; nan: criterion not reached")
-    # pressure profiles for the figure: solid and the scene's wall at one a_c
-    ac = o.profile_contact_radius
-    profiles, starts = [], []
-    walls_shown = [None] + sorted({w for w in (None if wall >= 1.0 else wall, 0.02) if w},
-                                  reverse=True)
-    for t in walls_shown:
-        cp = sphere_on_plane((ac,), t, mat.poisson_ratio, o.element_order)
-        st = cp.solve(ac**2)
-        profiles.append((t, st))
-        starts.append((t, _failure_starts(cp, st, ac)))
-        if o.write_vtu:
-            # contact solutions are in units of a (lengths, displacements) and E (stresses)
-            name = "solid" if t is None else f"hollow_t{t:g}"
-            res.files[f"contact_{name}_ac{ac:g}.vtu"] = vtu_bytes(
-                cp.stress(st), length=o.field_radius, stress=mat.young_modulus,
-                displacement=o.field_radius)
-    res.extras["profiles"] = profiles
-    res.extras["starts"] = starts
-    for t, info in starts:
-        name = "solid" if t is None else f"t/a = {t:g}"
-        where = "; ".join(f"{crit} at r = {x[0] / ac:.2f} a_c, depth {x[1] / ac:.2f} a_c"
-                          f" ({x[2]})" for crit, x in info["points"].items())
-        res.notes.append(f"Where failure starts, {name}, a_c/a = {ac:g}: {where}.")
-    res.notes.append("The tension criterion reads the contact-edge tension from the smooth "
-                     "surface field outside the edge (±3 % between load steps, so ±15 % in C, "
-                     "the energy going as the fifth power of the stress) and the largest "
-                     "principal stress elsewhere (inner wall); its table is the least accurate "
-                     "of the three and ends where the load ladder does (nan).")
+    return Table(rows, {}, "C = E_c/E_r(5.8) for equal pairs; t/a = 1 is the solid sphere; "
+                 "nan: criterion not reached")
+
+
+def scene_correction_note(c: _Computed, q) -> str:
+    """The note 'For the scene's particles (t/a = …, σ_f/E* = …) the corrected critical energy
+    is … × the solid sphere's' (or 'σ_f/E* = … lies outside the correction table')."""
+    table, s, wall = c.table, c.strength, c.wall
+    if not _in_range(c):
+        return (f"σ_f/E* = {s:.3g} lies outside the correction table "
+                f"[{table.strengths[0]:.2g}, {table.strengths[-1]:.2g}]: no correction.")
+    c_rel = q["correction_pressure"].value / q["correction_pressure_solid"].value
+    return (f"For the scene's particles (t/a = {wall:g}, σ_f/E* = {s:.3g}, a_c/a ≈ "
+            f"{hz.equal_pair_failure_contact_ratio(s):.2g} at p0 = σ_f) the corrected critical "
+            f"energy is {c_rel:.4f} × the solid sphere's, i.e. {100 * (c_rel - 1):+.2f} %: close "
+            f"to 1, as the depth check predicts. The solid sphere's own C = "
+            f"{q['correction_pressure_solid'].value:.4f} measures the discretisation of the FE "
+            "energy against (5.8).")
+
+
+def critical_energy_answer(c: _Computed, q, material) -> str:
+    """The answer 'Hertz (5.8) gives E_r = … J for two 50 µm particles. The finite-element
+    contact gives for the scene's hollow particles … C = E_c/E_r = …'."""
+    c_rel = q["correction_pressure"].value / q["correction_pressure_solid"].value
+    return (
+        f"Hertz (5.8) gives E_r = {float(hz.critical_energy(5e-5, 5e-5, material)):.3g} J for two "
+        f"50 µm particles. The finite-element contact gives for the scene's hollow particles "
+        f"(t/a = {c.wall:g}) C = E_c/E_r = {q['correction_pressure'].value:.4f} with the report's "
+        f"criterion, {c_rel:.4f} × the solid sphere's: the correction is negligible for Table "
+        "3. It is not for thin walls or large σ_f/E* (the 5 % contour of the correction map); "
+        f"with von Mises = σ_f instead of p0 = σ_f the energy is "
+        f"{q['correction_von_mises'].value:.3g} × (5.8).")
+
+
+def deviation_note(table, t) -> str:
+    """The note 't/a = …: the correction exceeds 5 % for σ_f/E* ≥ …' (or 'already at the
+    table's smallest σ_f/E*', or 'within 5 % of the solid sphere over the whole table')."""
+    lim = table.deviation_limit(t, "pressure")
+    ratio = hz.equal_pair_failure_contact_ratio(lim)
+    if np.isfinite(lim) and lim <= table.strengths[0]:
+        return (f"t/a = {t:g}: the correction exceeds 5 % already at the table's smallest "
+                f"σ_f/E* = {lim:.2g} (a_c/a = {ratio:.2g}): for so thin a wall the solid-sphere "
+                "energy does not hold.")
+    if np.isfinite(lim):
+        return (f"t/a = {t:g}: the correction exceeds 5 % for σ_f/E* ≥ {lim:.2g} "
+                f"(a_c/a ≥ {ratio:.2g} at failure).")
+    return (f"t/a = {t:g}: within 5 % of the solid sphere over the whole table "
+            f"(σ_f/E* ≤ {table.strengths[-1]:.2g}).")
+
+
+def failure_start_note(t, info, ac) -> str:
+    """The note 'Where failure starts, <wall>, a_c/a = …: pressure at r = … a_c, depth … a_c
+    (…); von_mises …; tension …'."""
+    name = "solid" if t is None else f"t/a = {t:g}"
+    where = "; ".join(f"{crit} at r = {x[0] / ac:.2f} a_c, depth {x[1] / ac:.2f} a_c"
+                      f" ({x[2]})" for crit, x in info["points"].items())
+    return f"Where failure starts, {name}, a_c/a = {ac:g}: {where}."
+
+
+TENSION_NOTE = ("The tension criterion reads the contact-edge tension from the smooth surface "
+                "field outside the edge (±3 % between load steps, so ±15 % in C, the energy "
+                "going as the fifth power of the stress) and the largest principal stress "
+                "elsewhere (inner wall); its table is the least accurate of the three and ends "
+                "where the load ladder does (nan).")
+
+
+def run(ctx) -> StageResult:
+    c = compute(ctx)
+    res = StageResult(outputs={"corrected_energy": c.table})
+    summarise(res, ctx, c)
+    q = res.quantities
+    res.notes.append(scene_correction_note(c, q))
+    if _in_range(c):
+        res.answers["critical_energy"] = critical_energy_answer(c, q, ctx.params.material)
+    res.notes += [deviation_note(c.table, t) for t in c.table.walls[:-1]]
+    res.files.update(c.files)
+    res.extras["profiles"] = c.profiles
+    res.extras["starts"] = c.starts
+    res.notes += [failure_start_note(t, info, ctx.options.profile_contact_radius)
+                  for t, info in c.starts]
+    res.notes.append(TENSION_NOTE)
     return res
 
 

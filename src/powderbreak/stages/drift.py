@@ -45,7 +45,22 @@ class DriftField:
     particle_speed: float
 
 
-def run(ctx) -> StageResult:
+@dataclass(frozen=True)
+class _Computed:
+    """The drift field; the uncapped drift (4.14) on the grid (n_bends, n); the leading-order
+    drift of the first bend at 50 µm and at the full-model radii; the grid's Stokes numbers
+    in the first bend; and (radius, BendTrajectory) of the full model."""
+
+    field: DriftField
+    raw: np.ndarray
+    lead_extra: np.ndarray
+    stokes_number: np.ndarray
+    trajectories: list
+
+
+def compute(ctx) -> _Computed:
+    """The leading-order drift (4.14) per bend, capped at the ballistic bound, and the full
+    Frenet equations (4.10–4.11) through the first bend for the full-model radii."""
     p, o = ctx.params, ctx.options
     flow = ctx.inputs["flow"]
     mat, gas = p.material, p.gas
@@ -63,37 +78,13 @@ def run(ctx) -> StageResult:
     raw = drift_all[:, :n]
     drift = np.array([tr.bounded_drift(row, v0, 1.0 / k, p.line.pipe_radius)
                       for row, k in zip(raw, curvatures)]).reshape(raw.shape)
-    res = StageResult(outputs={"drift_velocity": DriftField(ctx.radii, curvatures, drift, v0)})
-    capped = np.any(drift != raw, axis=0)
-    if capped.any():
-        res.notes.append(f"The drift (4.14) of radii ≥ {ctx.radii[capped].min() * 1e6:.3g} µm "
-                         "exceeds the speed a particle can have towards the wall (ballistic "
-                         "bound); it is capped there (the leading order does not hold: St ≳ 1, "
-                         "stage line_transport follows these particles).")
-    tau = tr.relaxation_time(ctx.radii, mat.density, gas.viscosity)
-    res.tables["drift"] = Table(
-        {"radius": ctx.radii, "relaxation_time": tau,
-         **{f"drift_bend_L{1 / k:g}m": drift[i] for i, k in enumerate(curvatures)}},
-        {"radius": "m", "relaxation_time": "s",
-         **{f"drift_bend_L{1 / k:g}m": "m/s" for k in curvatures}},
-        "leading-order drift velocity (4.14), negative = towards the outer wall")
+    field = DriftField(ctx.radii, curvatures, drift, v0)
     if not len(curvatures):
-        res.notes.append("No bends: the drift mechanism is off (κ = 0 in straight runs).")
-        return res
+        return _Computed(field, raw, np.zeros(0), np.zeros(0), [])
     bend = p.line.bends[0]
     k0 = bend.curvature
     lead_extra = drift_all[list(curvatures).index(k0), n:]
     st = tr.stokes_number(ctx.radii, mat.density, gas.viscosity, k0, v0)
-    res.quantities["drift_at_50um"] = Quantity(
-        float(lead_extra[0]), "m/s", "leading-order drift (4.14) of a 50 µm particle, first bend")
-    bad = ctx.radii[st > LEADING_ORDER_LIMIT]
-    if bad.size:
-        res.notes.append(f"The leading order (4.12) needs τ_p κ v0 ≪ 1; it exceeds "
-                         f"{LEADING_ORDER_LIMIT} for radii ≥ {bad.min() * 1e6:.3g} µm, where the "
-                         "full equations (4.10–4.11) depart from it (table full_model).")
-    rows = {k: [] for k in ("radius", "stokes_number", "method", "nfev", "hit_wall",
-                            "mean_drift_full", "drift_leading", "relative_departure")}
-    trajectories = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StokesRangeWarning)    # summarised once below
         solved = [tr.solve_bend_transport(a, mat.density, gas.viscosity, p.line.pipe_radius,
@@ -111,9 +102,28 @@ def run(ctx) -> StageResult:
                       f"{tr.STOKES_REYNOLDS_LIMIT:g} in the full bend transport (radii ≥ "
                       f"{min(beyond) * 1e6:.3g} µm); choose drag = 'schiller_naumann'",
                       StokesRangeWarning, stacklevel=2)
-    for a, traj, lead in zip(o.full_model_radii, solved, lead_extra[1:]):
+    return _Computed(field, raw, lead_extra, st, list(zip(o.full_model_radii, solved)))
+
+
+def drift_table(ctx, c: _Computed) -> Table:
+    """Relaxation time and the drift of every bend radius per particle radius."""
+    f, mat, gas = c.field, ctx.params.material, ctx.params.gas
+    tau = tr.relaxation_time(f.radii, mat.density, gas.viscosity)
+    names = [f"drift_bend_L{1 / k:g}m" for k in f.curvatures]
+    return Table({"radius": f.radii, "relaxation_time": tau,
+                  **{name: f.velocity[i] for i, name in enumerate(names)}},
+                 {"radius": "m", "relaxation_time": "s", **{name: "m/s" for name in names}},
+                 "leading-order drift velocity (4.14), negative = towards the outer wall")
+
+
+def summarise_full_model(res, ctx, c: _Computed):
+    """The full-model table and, for small St with Stokes drag, the oracle check of its
+    departure from the leading order, St(1/θ + θ/2)."""
+    o, bend = ctx.options, ctx.params.line.bends[0]
+    rows = {k: [] for k in ("radius", "stokes_number", "method", "nfev", "hit_wall",
+                            "mean_drift_full", "drift_leading", "relative_departure")}
+    for (a, traj), lead in zip(c.trajectories, c.lead_extra[1:]):
         lead = float(lead)
-        trajectories.append((a, traj))
         for key, val in (("radius", a), ("stokes_number", traj.stokes_number),
                          ("method", traj.method), ("nfev", traj.nfev), ("hit_wall", traj.hit_wall),
                          ("mean_drift_full", traj.mean_drift_velocity), ("drift_leading", lead),
@@ -129,7 +139,46 @@ def run(ctx) -> StageResult:
     res.tables["full_model"] = Table(rows, {"radius": "m", "mean_drift_full": "m/s",
                                             "drift_leading": "m/s"},
                                      "full Frenet equations (4.10–4.11) through the first bend")
-    res.extras["trajectories"] = trajectories
+
+
+def capped_drift_note(c: _Computed) -> str | None:
+    """The note 'The drift (4.14) of radii ≥ … exceeds the speed a particle can have towards
+    the wall (ballistic bound); it is capped there'; ``None`` where nothing is capped."""
+    capped = np.any(c.field.velocity != c.raw, axis=0)
+    if not capped.any():
+        return None
+    return (f"The drift (4.14) of radii ≥ {c.field.radii[capped].min() * 1e6:.3g} µm exceeds "
+            "the speed a particle can have towards the wall (ballistic bound); it is capped "
+            "there (the leading order does not hold: St ≳ 1, stage line_transport follows "
+            "these particles).")
+
+
+def leading_order_note(c: _Computed) -> str | None:
+    """The note 'The leading order (4.12) needs τ_p κ v0 ≪ 1; it exceeds … for radii ≥ …';
+    ``None`` where every size is below the limit."""
+    bad = c.field.radii[c.stokes_number > LEADING_ORDER_LIMIT]
+    if not bad.size:
+        return None
+    return (f"The leading order (4.12) needs τ_p κ v0 ≪ 1; it exceeds {LEADING_ORDER_LIMIT} for "
+            f"radii ≥ {bad.min() * 1e6:.3g} µm, where the full equations (4.10–4.11) depart "
+            "from it (table full_model).")
+
+
+def run(ctx) -> StageResult:
+    c = compute(ctx)
+    res = StageResult(outputs={"drift_velocity": c.field})
+    if capped := capped_drift_note(c):
+        res.notes.append(capped)
+    res.tables["drift"] = drift_table(ctx, c)
+    if not len(c.field.curvatures):
+        res.notes.append("No bends: the drift mechanism is off (κ = 0 in straight runs).")
+        return res
+    res.quantities["drift_at_50um"] = Quantity(
+        float(c.lead_extra[0]), "m/s", "leading-order drift (4.14) of a 50 µm particle, first bend")
+    if beyond := leading_order_note(c):
+        res.notes.append(beyond)
+    summarise_full_model(res, ctx, c)
+    res.extras["trajectories"] = c.trajectories
     return res
 
 
