@@ -60,3 +60,13 @@ def test_one_registration_brings_its_options_and_a_clash_is_an_error():
     reg.add(ModelSpec(name="b", parameters=_Params, source="test", option_prefix="a_"))
     with pytest.raises(ValueError, match="option 'a_rate' is taken"):
         with_model_options(_Base, reg, "ToyOptions", __name__)
+
+
+def test_fit_bounds_lie_inside_the_options_allowed_ranges():
+    from powderbreak.calibration.campaign import FITTABLE
+    for p in FITTABLE.values():
+        (f,) = [f for f in STAGES[p.stage].option_fields() if f.name == p.option]
+        lo, hi = p.bounds
+        m = f.metadata
+        assert (lo > m["lower"] if m["lower_open"] else lo >= m["lower"]), p.name
+        assert (hi < m["upper"] if m["upper_open"] else hi <= m["upper"]), p.name
