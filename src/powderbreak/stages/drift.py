@@ -85,6 +85,15 @@ def compute(ctx) -> _Computed:
     k0 = bend.curvature
     lead_extra = drift_all[list(curvatures).index(k0), n:]
     st = tr.stokes_number(ctx.radii, mat.density, gas.viscosity, k0, v0)
+    solved = _full_model(ctx, bend, v0)
+    return _Computed(field, raw, lead_extra, st, list(zip(o.full_model_radii, solved)))
+
+
+def _full_model(ctx, bend, v0) -> list:
+    """The full Frenet equations (4.10–4.11) through ``bend`` for each full-model radius; one
+    warning where Stokes drag is used beyond its range."""
+    p, o, flow = ctx.params, ctx.options, ctx.inputs["flow"]
+    mat, gas = p.material, p.gas
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StokesRangeWarning)    # summarised once below
         solved = [tr.solve_bend_transport(a, mat.density, gas.viscosity, p.line.pipe_radius,
@@ -101,8 +110,8 @@ def compute(ctx) -> _Computed:
                       f"{max(t.max_particle_reynolds for t in solved):.3g} > "
                       f"{tr.STOKES_REYNOLDS_LIMIT:g} in the full bend transport (radii ≥ "
                       f"{min(beyond) * 1e6:.3g} µm); choose drag = 'schiller_naumann'",
-                      StokesRangeWarning, stacklevel=2)
-    return _Computed(field, raw, lead_extra, st, list(zip(o.full_model_radii, solved)))
+                      StokesRangeWarning, stacklevel=3)
+    return solved
 
 
 def drift_table(ctx, c: _Computed) -> Table:

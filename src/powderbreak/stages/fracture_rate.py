@@ -17,6 +17,7 @@ from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, op
 from . import STAGES
 from ._options import model_parameters, with_model_options
 
+
 @dataclass(frozen=True)
 class _FractureRateOptions:
     """Options of stage fracture_rate."""
