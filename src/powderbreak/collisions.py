@@ -29,16 +29,17 @@ does not move); a particle's impacts in one pass of a bend break it with probabi
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ._validate import check_positive
+from .conveying import number_density
 from .errors import ParameterError
 from .hertz import reduced_mass, sphere_mass
-from .registry import Registry
+from .registry import ModelSpec, Registry, check_parameters, parameter
 
 
 # --- energy split rules: the share of E_r that particle i receives ------------------------------
@@ -118,11 +119,9 @@ def compliance_split(radii, density, compliance=None):
 
 
 # --- breakage probability models, on the critical energy ----------------------------------------
-
-def _positive_fields(obj):
-    for f in dataclasses.fields(obj):
-        check_positive(f"{type(obj).__name__}.{f.name}", getattr(obj, f.name))
-
+# Each model is one registration: a BreakageSpec with its probability, the closed form of its
+# inner integral, its parameters class (the one table of its defaults and ranges: stage
+# fracture_rate takes its options from it) and its source.
 
 @dataclass(frozen=True)
 class ThresholdParameters:
@@ -142,11 +141,12 @@ class WeibullParameters:
         Weibull modulus m (–), > 0.
     """
 
-    median_over_critical: float = 1.0
-    modulus: float = 3.0
+    median_over_critical: float = parameter(1.0, lower=0.0, lower_open=True, upper=1e12,
+                                            doc="Weibull E50/E_c")
+    modulus: float = parameter(3.0, lower=0.0, lower_open=True, upper=100.0, doc="Weibull m")
 
     def __post_init__(self):
-        _positive_fields(self)
+        check_parameters(self)
 
 
 @dataclass(frozen=True)
@@ -160,39 +160,33 @@ class VogelPeukertParameters:
         f_Mat (kg/(J m)), > 0.
     """
 
-    f_mat: float = 10.0
+    f_mat: float = parameter(10.0, lower=0.0, lower_open=True, upper=1e8, unit="kg/(J m)",
+                             doc="Vogel–Peukert f_Mat")
 
     def __post_init__(self):
-        _positive_fields(self)
+        check_parameters(self)
 
 
-@dataclass(frozen=True)
-class BreakageSpec:
-    """A registered breakage model: P_b(E; E_c, m, x) with energy E and critical energy E_c
-    (J, broadcastable), particle mass m (kg) and size x = 2a (m); ``mean`` the closed form of
-    ∫0^1 P_b(E(1 − s)) ds = (1/E)∫0^E P_b de (``None``: quadrature); its parameters class
-    (defaults and validation) and its source.
+@dataclass(frozen=True, kw_only=True)
+class BreakageSpec(ModelSpec):
+    """A registered breakage model: ``probability(E, E_c, m, x, p)`` = P_b with energy E and
+    critical energy E_c (J, broadcastable), particle mass m (kg), size x = 2a (m) and
+    parameters p; ``mean`` the closed form of ∫0^1 P_b(E(1 − s)) ds = (1/E)∫0^E P_b de
+    (``None``: quadrature).
 
     Attributes
     ----------
-    name : str
-        Registry name.
     probability : callable
         ``probability(E, E_c, m, x, parameters)`` → P_b (–); E, E_c in J, m in kg, x in m.
     mean : callable or None
         The closed-form mean over the impact parameter, same arguments (–); ``None``:
         quadrature.
-    parameters : type
-        The parameters dataclass.
-    source : str
-        Reference of the model.
     """
 
-    name: str
+    kind: ClassVar[str] = "breakage model"
+
     probability: Callable
-    mean: Callable | None
-    parameters: type
-    source: str
+    mean: Callable | None = None
 
 
 def _threshold(energy, critical, mass, size, p):
@@ -241,20 +235,26 @@ def _vogel_peukert_mean(energy, critical, mass, size, p):
 
 
 BREAKAGE_MODELS: Registry[BreakageSpec] = Registry("breakage model")
-for _spec in (
-        BreakageSpec("threshold", _threshold, _threshold_mean, ThresholdParameters,
-                     "sharp threshold at the critical energy E_c, Hertz (5.8) or its "
-                     "finite-element correction (report §6)"),
-        BreakageSpec("weibull", _weibull, _weibull_mean, WeibullParameters,
-                     "Weibull strength, P = 1 − exp(−ln2 (E/E50)^m) with E50 = k_E E_c: the "
-                     "size effect through E_c (Weibull, J. Appl. Mech. 18 (1951) 293; Tavares "
-                     "& King, Int. J. Miner. Process. 54 (1998) 1)"),
-        BreakageSpec("vogel_peukert", _vogel_peukert, _vogel_peukert_mean,
-                     VogelPeukertParameters,
-                     "Vogel & Peukert, Powder Technol. 129 (2003) 101; Chem. Eng. Sci. 60 (2005) "
-                     "5164: P = 1 − exp(−f_Mat x (W_m − W_m,min)), one impact, with the "
-                     "threshold W_m,min = E_c/m from the critical energy")):
-    BREAKAGE_MODELS.register(_spec.name, _spec)
+
+BREAKAGE_MODELS.add(BreakageSpec(
+    name="threshold", probability=_threshold, mean=_threshold_mean,
+    parameters=ThresholdParameters,
+    source="sharp threshold at the critical energy E_c, Hertz (5.8) or its finite-element "
+           "correction (report §6)"))
+
+BREAKAGE_MODELS.add(BreakageSpec(
+    name="weibull", probability=_weibull, mean=_weibull_mean, parameters=WeibullParameters,
+    option_prefix="weibull_",
+    source="Weibull strength, P = 1 − exp(−ln2 (E/E50)^m) with E50 = k_E E_c: the size effect "
+           "through E_c (Weibull, J. Appl. Mech. 18 (1951) 293; Tavares & King, Int. J. Miner. "
+           "Process. 54 (1998) 1)"))
+
+BREAKAGE_MODELS.add(BreakageSpec(
+    name="vogel_peukert", probability=_vogel_peukert, mean=_vogel_peukert_mean,
+    parameters=VogelPeukertParameters, option_prefix="vp_",
+    source="Vogel & Peukert, Powder Technol. 129 (2003) 101; Chem. Eng. Sci. 60 (2005) 5164: "
+           "P = 1 − exp(−f_Mat x (W_m − W_m,min)), one impact, with the threshold "
+           "W_m,min = E_c/m from the critical energy"))
 
 
 @dataclass(frozen=True)
@@ -312,12 +312,7 @@ def breakage_model(name="threshold", **parameters) -> BreakageModel:
         The model with validated parameters.
     """
     spec = BREAKAGE_MODELS[name]
-    allowed = {f.name for f in dataclasses.fields(spec.parameters)}
-    unknown = set(parameters) - allowed
-    if unknown:
-        raise ParameterError(f"breakage model {name!r}: unknown parameters {sorted(unknown)}; "
-                             f"allowed {sorted(allowed) or 'none'}")
-    return BreakageModel(spec, spec.parameters(**parameters))
+    return BreakageModel(spec, spec.make_parameters(**parameters))
 
 
 # --- relative speeds ---------------------------------------------------------------------------
@@ -509,6 +504,28 @@ def collision_statistics(radii, relative: RelativeSpeeds, density, critical_ener
 
 # --- wall impacts ------------------------------------------------------------------------------
 
+def wall_impact_energy(radius, density, normal_speed):
+    """Energy (J) a wall impact delivers to a sphere of radius a (m) and density ρ_p (kg/m³)
+    at normal speed v_n (m/s): ½ m v_n², all of it, since the wall does not move (the reduced
+    mass of (5.5) with m₂ → ∞; docs/model.md §6).
+
+    Parameters
+    ----------
+    radius : float or array_like
+        Particle radius a (m).
+    density : float
+        Particle density ρ_p (kg/m³).
+    normal_speed : float or array_like
+        Normal impact speed v_n (m/s).
+
+    Returns
+    -------
+    float or ndarray
+        Impact energy (J).
+    """
+    return 0.5 * sphere_mass(radius, density) * np.asarray(normal_speed, float) ** 2
+
+
 def wall_impact_probability(impacts, critical_energy, model: BreakageModel, density):
     """P_b of every logged impact of :class:`~powderbreak.tracking.BendImpacts`: energy
     ½ m v_n² against the particle–wall critical energy E_c (J, per size).
@@ -532,7 +549,7 @@ def wall_impact_probability(impacts, critical_energy, model: BreakageModel, dens
     a = impacts.radii
     size = impacts.impacts["size"]
     m = sphere_mass(a, density)[size]
-    energy = 0.5 * m * impacts.impacts["normal_speed"] ** 2
+    energy = wall_impact_energy(a[size], density, impacts.impacts["normal_speed"])
     ec = np.broadcast_to(np.asarray(critical_energy, float), a.shape)[size]
     return model.probability(energy, ec, m, 2 * a[size])
 
@@ -587,3 +604,88 @@ def rate_from_fraction(fraction, residence_time):
     f = np.clip(np.asarray(fraction, float), 0.0, CERTAIN)
     check_positive("residence_time", residence_time)
     return -np.log1p(-f) / residence_time
+
+
+# --- breakage in a bend: collisions and wall impacts as rates on the number flux ---------------
+
+@dataclass(frozen=True)
+class BendBreakage:
+    """One bend: its label, the residence time T (s) the rates are averaged over, the
+    collision statistics (kernel per T), the wall breakage per pass and its rate S_wall (1/s),
+    and the mean axial speed per size (m/s), which turns the flux into a concentration
+    (docs/model.md §6, §8)."""
+
+    label: str
+    residence_time: float
+    statistics: CollisionStatistics
+    wall_fraction: np.ndarray
+    wall_rate: np.ndarray
+    speed: np.ndarray
+
+    def concentration(self, flux):
+        """Number per m³ (1/m³) of a number flux per area J (1/(m² s)): J/v."""
+        return number_density(flux, self.speed)
+
+    def selection_rate(self, flux):
+        """S_i (1/s) at the flux distribution J: collisions at N = J/v, and the wall."""
+        return self.statistics.selection_rate(self.concentration(flux)) + self.wall_rate
+
+    def selection_jacobian(self, flux):
+        """∂S_i/∂J_j = K_ij I_ij / v_j (1/(s m⁻² s⁻¹))."""
+        return self.statistics.kernel * self.statistics.breakage / self.speed[None, :]
+
+    def broken_fraction(self, flux):
+        """Fraction of each size broken in one pass at the flux J, 1 − e^{−S T} (–)."""
+        return -np.expm1(-self.selection_rate(flux) * self.residence_time)
+
+
+@dataclass(frozen=True)
+class LineBreakage:
+    """The inlet number flux per pipe area J (1/(m² s)) and the breakage of every bend."""
+
+    inlet_flux: np.ndarray
+    bends: tuple
+
+    def bend(self, label):
+        return next(b for b in self.bends if b.label == label)
+
+
+def bend_breakage(label, radii, relative: RelativeSpeeds, density, critical_pair, critical_wall,
+                  model: BreakageModel, split="mass", impacts=None, speed=None) -> BendBreakage:
+    """The breakage of one bend (:class:`BendBreakage`).
+
+    Parameters
+    ----------
+    label : str
+        The bend's name.
+    radii : array_like
+        (n,) size grid (m).
+    relative : RelativeSpeeds
+        The sizes' relative speeds, whose residence time T (s) every rate is averaged over.
+    density : float
+        Particle density ρ_p (kg/m³).
+    critical_pair : array_like
+        (n, n) critical energies E_c (J) of every pair.
+    critical_wall : array_like
+        (n,) critical energies E_c (J) of every size against the wall.
+    model : BreakageModel
+        The breakage model of both mechanisms.
+    split : str, optional
+        Energy split rule (6.1).
+    impacts : BendImpacts, optional
+        The bend's wall impacts, or ``None`` for no wall breakage; their broken fraction per
+        pass f becomes the rate −ln(1 − f)/T.
+    speed : array_like, optional
+        (n,) mean axial speed per size (m/s), turning the number flux into a concentration.
+
+    Returns
+    -------
+    BendBreakage
+        The bend's collision statistics and wall rate (1/s).
+    """
+    a = np.asarray(radii, float)
+    T = relative.residence_time
+    stats = collision_statistics(a, relative, density, critical_pair, model, split)
+    wall = (wall_breakage(impacts, critical_wall, model, density) if impacts is not None
+            else np.zeros_like(a))
+    return BendBreakage(label, T, stats, wall, rate_from_fraction(wall, T), speed)

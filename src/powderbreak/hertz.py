@@ -362,6 +362,24 @@ def failure_contact_ratio(radius_1, radius_2, body_1, body_2=None, stress=None):
                                       * np.asarray(radius_1, float))
 
 
+def equal_pair_failure_contact_ratio(strength_ratio):
+    """a_c/a (–) of two equal spheres when p0 reaches σ_f, from s = σ_f/E* of the pair:
+    π s/4, i.e. (5.4) and (5.7) with a* = a/2 (:func:`failure_contact_ratio` of an equal
+    pair).
+
+    Parameters
+    ----------
+    strength_ratio : float or array_like
+        s = σ_f/E* of the pair (–).
+
+    Returns
+    -------
+    float or ndarray
+        a_c/a at failure (–).
+    """
+    return np.pi * np.asarray(strength_ratio, float) / 4
+
+
 def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
                     structure=None, method: str = "hertz", criterion: str = "pressure",
                     correction=None, stress: float | None = None,
@@ -443,6 +461,50 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
     corr = np.vectorize(lambda s, q: provider(wall, s, criterion, material_1.poisson_ratio, q),
                         otypes=[float])(strength, ratio_12)
     return base * corr
+
+
+def size_grid_critical_energies(radii, material: Material, wall, structure=None,
+                                method: str = "hertz", criterion: str = "pressure",
+                                correction=None, radius_ratios=(1.0,)):
+    """Critical energies (J) on a size grid: (pair (n, n), wall (n,)) — every pair of radii
+    a_i, a_j (m) of ``material``, and every radius against the pipe ``wall`` (its own
+    modulus), by :func:`critical_energy` with ``method``, ``criterion`` and ``correction``.
+
+    ``radius_ratios`` are the a/α the correction tabulates. With a/α = 1 alone (the default
+    table) every pair reads the equal pair's correction, an approximation: under the pressure
+    criterion C varies by < 0.5 % between a/α = 0.5 and 2 (docs/model.md §7; no test bounds
+    it). With several ratios each pair reads its own.
+
+    Parameters
+    ----------
+    radii : array_like
+        (n,) particle radii (m).
+    material : Material
+        The particles' material.
+    wall : Material
+        The pipe wall's material.
+    structure : Structure, optional
+        Solid or hollow particles (for the finite-element correction).
+    method : str, optional
+        "hertz" (5.8) or "fem" (corrected).
+    criterion : str, optional
+        Failure criterion of the correction: "pressure", "von_mises" or "tension".
+    correction : callable, optional
+        The correction provider C(t/a, s, criterion, ν, a/α).
+    radius_ratios : tuple of float, optional
+        The radius ratios a/α (–) the correction tabulates.
+
+    Returns
+    -------
+    tuple of ndarray
+        E_c (J) of every pair (n, n) and of every size against the wall (n,).
+    """
+    a = np.asarray(radii, float)
+    kw = dict(structure=structure, method=method, criterion=criterion, correction=correction,
+              equal_pair_correction=len(radius_ratios) == 1)
+    pair = critical_energy(a[:, None], a[None, :], material, **kw)
+    with_wall = critical_energy(a, np.inf, material, wall, **kw)
+    return pair, with_wall
 
 
 def yield_velocity(radius_1, radius_2, material_1: Material, material_2=None):
@@ -646,6 +708,28 @@ def huber_axis_stress(z, contact_radius, peak_pressure, poisson_ratio):
     sig_z = -1.0 / (1.0 + zeta**2)
     sig_r = -(1 + poisson_ratio) * (1.0 - zeta * np.arctan2(1.0, zeta)) + 0.5 / (1.0 + zeta**2)
     return peak_pressure * sig_r, peak_pressure * sig_z
+
+
+def huber_axis_fall_depth(fraction):
+    """Depth below the contact over a_c (–) at which σ_z on the axis has fallen (in
+    magnitude) to ``fraction`` of p0 under the Hertz pressure: 1/(1 + ζ²) = f,
+    ζ = (1/f − 1)^{1/2} (Johnson eq. 3.45; a half-space value, √99 ≈ 9.95 at 1 %).
+
+    Parameters
+    ----------
+    fraction : float or array_like
+        f, the fraction of p0 (–), in (0, 1].
+
+    Returns
+    -------
+    float or ndarray
+        ζ = depth/a_c (–).
+    """
+    f = np.asarray(fraction, float)
+    if np.any((f <= 0) | (f > 1)):
+        from .errors import ParameterError
+        raise ParameterError(f"fraction = {fraction!r}: allowed range (0, 1]")
+    return np.sqrt(1.0 / f - 1.0)
 
 
 def huber_surface_stress(r, contact_radius, peak_pressure, poisson_ratio):

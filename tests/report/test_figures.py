@@ -65,7 +65,8 @@ def test_library_code_never_imports_pyplot(tmp_path):
         scene = parse_scene('outputs = ["bulk_density", "critical_energy"]\\nfigures = true\\n'
                             '[sizes]\\ncount = 7\\n[drift]\\nfull_model_radii = [5e-6]\\n'
                             '[fracture_rate]\\nbreakage_model = "vogel_peukert"\\n')
-        run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, use_cache=False)
+        # one process, so that the figures are drawn here
+        run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, use_cache=False, jobs=1)
         assert "matplotlib.pyplot" not in sys.modules, "pyplot imported"
         assert "matplotlib" in sys.modules
     """)

@@ -49,7 +49,8 @@ def test_light_scenes_import_no_finite_elements(name, figures, tmp_path):
         # the scene's own sweep (tests/scenes/test_plant_line.py) is not what is checked here
         raw = {{k: v for k, v in scene.raw.items() if k != "sweep"}}
         scene = dataclasses.replace(scene, figures={figures}, raw=raw)
-        run = run_scene(scene, {str(tmp_path / 'out')!r}, progress=False)
+        # one process, so that what the stages and figures import is imported here
+        run = run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, jobs=1)
         assert tuple(run.results) == run.plan.order, (tuple(run.results), run.plan.order)
         print("IMPORTED", sorted(m for m in {HEAVY!r} if m in sys.modules))
     """)
