@@ -44,6 +44,7 @@ def test_docs_build_with_warnings_as_errors(tmp_path):
     assert "powderbreak run plant_air_speed" in usage and 'name = "fast_conveying"' in usage
     hertz = _text(out / "api" / "powderbreak.hertz.html")
     assert "critical_energy" in hertz and "Parameters" in hertz       # numpydoc sections
+    assert "summarise" in _text(out / "api" / "powderbreak.stages.html")
 
 
 def _text(page):

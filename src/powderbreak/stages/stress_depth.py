@@ -78,7 +78,8 @@ def depth_table(study) -> Table:
 
 def solid_sphere_answer(study, notes) -> str:
     """The answer: the verdict notes ('The particles …', '… stops holding …') and 'The 1 % von
-    Mises depth is about … a_c for a solid sphere, against √99 ≈ 10 a_c for |σ_z|'."""
+    Mises depth is about … a_c for a solid sphere, against √99 ≈ 10 a_c for σ_z' (in
+    magnitude)."""
     smallest = _smallest_solid(study)
     vm_depth = smallest.depths["von_mises"][0.01] / smallest.contact_radius
     return " ".join(
