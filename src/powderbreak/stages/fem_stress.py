@@ -48,10 +48,7 @@ class FemStressCase:
 def _mesh_for(o, t, section, ac):
     from ..fem.meshes import read_mesh, sphere_section
     if t is None and o.mesh_file:
-        path = Path(o.mesh_file)
-        if not path.is_file() and (Path("meshes") / path).is_file():
-            path = Path("meshes") / path
-        mesh = read_mesh(path)
+        mesh = read_mesh(Path(o.mesh_file))     # absolute: the scene resolved it
         if mesh.section != section or mesh.hollow:
             raise ParameterError(f"fem_stress.mesh_file = {o.mesh_file!r}: a solid {section} "
                                  f"section is needed for support = {o.support!r}")
