@@ -216,10 +216,18 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import new_figure
-    table = result.outputs["corrected_energy"]
+    """The stage's figures: force and pressure against Hertz, where failure starts, and the
+    correction map (in this order in the report)."""
     nu = ctx.params.material.poisson_ratio
     e_prime = float(hz.plane_strain_modulus(1.0, nu))
+    table = result.outputs["corrected_energy"]
+    return [_force_figure(table, e_prime), _pressure_figure(result.extras["profiles"], e_prime),
+            _failure_start_figure(result.extras["starts"], ctx.options.profile_contact_radius),
+            _correction_map_figure(table)]
+
+
+def _force_figure(table, e_prime):
+    from ..report.figures import new_figure
     fig, ax = new_figure()
     for (t, q), c in table.curves.items():
         if q == 1.0:
@@ -229,74 +237,81 @@ def figures(result, ctx):
     ax.set_xlabel("approach z/a (sphere on a rigid plane)")
     ax.set_ylabel("force P/(E a²)")
     ax.legend(fontsize=7)
-    specs = [FigureSpec("contact_force", "Contact force against approach, finite elements "
-                        "for the solid and the hollow spheres, beside Hertz.", fig)]
-    fig2, ax2 = new_figure()
-    for t, st in result.extras["profiles"]:
+    return FigureSpec("contact_force", "Contact force against approach, finite elements for the "
+                      "solid and the hollow spheres, beside Hertz.", fig)
+
+
+def _pressure_figure(profiles, e_prime):
+    from ..report.figures import new_figure
+    fig, ax = new_figure()
+    for t, st in profiles:
         ach = float(hz.contact_radius(st.force, 1.0, e_prime))
         p0h = float(hz.peak_pressure(st.force, ach))
-        ax2.plot(st.radii / ach, st.pressure / p0h, "-", lw=1.6,
-                 label="solid" if t is None else f"t/a = {t:g}")
+        ax.plot(st.radii / ach, st.pressure / p0h, "-", lw=1.6,
+                label="solid" if t is None else f"t/a = {t:g}")
     x = np.linspace(0, 1, 200)
-    ax2.plot(x, np.sqrt(1 - x**2), "k--", label="Hertz (5.1)")
-    ax2.set_xlim(0, 1.2)
-    ax2.set_xlabel("r / a_c(Hertz, same force)")
-    ax2.set_ylabel("p / p0(Hertz)")
-    ax2.legend(fontsize=8)
-    specs.append(FigureSpec("contact_pressure", "Contact pressure of the edge-resolved "
-                            "contact solution (the contact radius found between the mesh nodes), "
-                            "against Hertz's profile at the same force: the thin wall's pressure "
-                            "is flatter and reaches a little farther.", fig2))
+    ax.plot(x, np.sqrt(1 - x**2), "k--", label="Hertz (5.1)")
+    ax.set_xlim(0, 1.2)
+    ax.set_xlabel("r / a_c(Hertz, same force)")
+    ax.set_ylabel("p / p0(Hertz)")
+    ax.legend(fontsize=8)
+    return FigureSpec("contact_pressure", "Contact pressure of the edge-resolved contact "
+                      "solution (the contact radius found between the mesh nodes), against "
+                      "Hertz's profile at the same force: the thin wall's pressure is flatter "
+                      "and reaches a little farther.", fig)
+
+
+def _correction_map_figure(table):
     import matplotlib
-    fig3, axes = new_figure(ncols=2, width=5.0)
-    for ax3, crit in zip(axes, ("pressure", "von_mises")):
+
+    from ..report.figures import new_figure
+    fig, axes = new_figure(ncols=2, width=5.0)
+    for ax, crit in zip(axes, ("pressure", "von_mises")):
         v = np.asarray(table.values[crit])[:, table.ratios.index(1.0)]
-        solid = v[table.walls.index(1.0)]
-        rel = v / solid
+        rel = v / v[table.walls.index(1.0)]
         cmap = matplotlib.colormaps["magma"].with_extremes(bad="0.8")
-        img = ax3.pcolormesh(table.strengths, table.walls, np.ma.masked_invalid(rel),
-                             shading="nearest", cmap=cmap)
-        ax3.contour(table.strengths, table.walls, np.abs(rel - 1), levels=[0.05],
-                    colors="c", linewidths=1.5)
-        ax3.set_xscale("log")
-        ax3.set_yscale("log")
-        ax3.set_xlabel("σ_f / E*")
-        ax3.set_ylabel("t/a (1: solid)")
-        ax3.set_title(f"criterion {crit}", fontsize=9)
-        fig3.colorbar(img, ax=ax3, label="C / C(solid)")
-    starts = result.extras["starts"]
-    ac = ctx.options.profile_contact_radius
-    fig4, axes4 = new_figure(ncols=len(starts), width=3.6, height=3.6)
-    axes4 = np.atleast_1d(axes4)
+        img = ax.pcolormesh(table.strengths, table.walls, np.ma.masked_invalid(rel),
+                            shading="nearest", cmap=cmap)
+        ax.contour(table.strengths, table.walls, np.abs(rel - 1), levels=[0.05],
+                   colors="c", linewidths=1.5)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("σ_f / E*")
+        ax.set_ylabel("t/a (1: solid)")
+        ax.set_title(f"criterion {crit}", fontsize=9)
+        fig.colorbar(img, ax=ax, label="C / C(solid)")
+    return FigureSpec("correction_map", "Corrected critical energy relative to the solid "
+                      "sphere over wall thickness t/a and strength σ_f/E*; cyan line: where the "
+                      "correction reaches 5 % (solid-sphere energy good to 5 % above it); grey "
+                      "cells: strengths beyond the load ladder of that wall, where the table "
+                      "has no value.", fig)
+
+
+def _failure_start_figure(starts, ac):
+    from ..report.figures import new_figure
+    fig, axes = new_figure(ncols=len(starts), width=3.6, height=3.6)
+    axes = np.atleast_1d(axes)
     marks = {"pressure": ("^", "peak pressure"), "von_mises": ("o", "von Mises"),
              "tension": ("*", "principal tension")}
-    for ax4, (t, info) in zip(axes4, starts):
-        img = ax4.tripcolor(info["p"][0] / ac, (1 - info["p"][1]) / ac, info["t"].T,
-                            info["vm"] / info["p0"], shading="gouraud", vmin=0, vmax=0.8)
+    for ax, (t, info) in zip(axes, starts):
+        img = ax.tripcolor(info["p"][0] / ac, (1 - info["p"][1]) / ac, info["t"].T,
+                           info["vm"] / info["p0"], shading="gouraud", vmin=0, vmax=0.8)
         for crit, (r, d, _) in info["points"].items():
             if r / ac <= 3 and d / ac <= 3:
-                ax4.plot(r / ac, d / ac, marks[crit][0], color="red", ms=9, mec="w",
-                         label=marks[crit][1])
-        ax4.set_xlim(0, 3)
-        ax4.set_ylim(3, 0)
-        ax4.set_aspect("equal")
-        ax4.set_title("solid" if t is None else f"t/a = {t:g}", fontsize=9)
-        ax4.set_xlabel("r/a_c")
-    axes4[0].set_ylabel("depth/a_c")
-    axes4[0].legend(fontsize=7, loc="lower right")
-    fig4.colorbar(img, ax=axes4, label="von Mises / p0", shrink=0.8)
-    specs.append(FigureSpec("failure_start", "Where failure starts for each criterion (red "
-                            "marks, where inside the window) on the von Mises field of the "
-                            "contact; the notes give the places outside it. White: outside the "
-                            "particle (above the curved surface; below the wall of a hollow "
-                            "sphere, its cavity).", fig4))
-    specs.append(FigureSpec("correction_map", "Corrected critical energy relative to the solid "
-                            "sphere over wall thickness t/a and strength σ_f/E*; cyan line: where the "
-                            "correction reaches 5 % (solid-sphere energy good to 5 % above it); "
-                            "grey cells: strengths beyond the load ladder of that wall, where "
-                            "the table has no value.",
-                            fig3))
-    return specs
+                ax.plot(r / ac, d / ac, marks[crit][0], color="red", ms=9, mec="w",
+                        label=marks[crit][1])
+        ax.set_xlim(0, 3)
+        ax.set_ylim(3, 0)
+        ax.set_aspect("equal")
+        ax.set_title("solid" if t is None else f"t/a = {t:g}", fontsize=9)
+        ax.set_xlabel("r/a_c")
+    axes[0].set_ylabel("depth/a_c")
+    axes[0].legend(fontsize=7, loc="lower right")
+    fig.colorbar(img, ax=axes, label="von Mises / p0", shrink=0.8)
+    return FigureSpec("failure_start", "Where failure starts for each criterion (red marks, "
+                      "where inside the window) on the von Mises field of the contact; the "
+                      "notes give the places outside it. White: outside the particle (above "
+                      "the curved surface; below the wall of a hollow sphere, its cavity).", fig)
 
 
 #: the axes of the default correction table (fem.correction.DEFAULT_WALLS, DEFAULT_STRENGTHS),
