@@ -211,3 +211,23 @@ def test_a_powder_field_changes_the_bulk_density_key_only():
     assert heavier["bulk_density"] == cache_key(
         STAGES["bulk_density"], scene.parameters, scene.options["bulk_density"],
         scene.sizes.radii(), sorted({heavier["psd_evolution"]}))
+
+
+def test_a_parallel_run_starts_the_longest_chain_first():
+    """The rank of a stage is its cost plus the largest rank among the stages that read its
+    outputs; in the default scene the finite-element table comes first, and the line's chain
+    (flow → … → bulk density) before the depth study, which nothing reads."""
+    from powderbreak.pipeline import plan_scene
+    from powderbreak.pipeline.runner import _StageTasks, stage_keys
+    from powderbreak.scenes import load_scene
+    scene = load_scene("infant_formula")
+    plan = plan_scene(scene)
+    tasks = _StageTasks(scene, plan, stage_keys(scene), None, False, None, 2)
+    rank, cost = tasks.rank, {n: STAGES[n].cost for n in plan.order}
+    for name in plan.order:
+        readers = [m for m in plan.order if set(STAGES[name].provides) & set(plan.requires[m])]
+        assert rank[name] == pytest.approx(cost[name] + max((rank[m] for m in readers),
+                                                            default=0.0))
+    assert rank["bulk_density"] == cost["bulk_density"]
+    assert max(rank, key=rank.get) == "corrected_energy"
+    assert rank["flow"] > rank["stress_depth"] == cost["stress_depth"]

@@ -158,6 +158,19 @@ class _StageTasks:
         self.stages, self.scene, self.plan, self.keys = scene.stages, scene, plan, keys
         self.cache_dir, self.use_cache, self.formats = cache_dir, use_cache, formats
         self.workers = workers
+        self.rank = self._ranks()
+
+    def _ranks(self) -> dict:
+        """Each stage's cost plus the largest rank among the stages that need its outputs:
+        the longest chain of work it starts, in the stages' rough costs. A parallel run
+        starts the ready stage of the highest rank first (critical path first)."""
+        rank = {}
+        for name in reversed(self.plan.order):
+            outs = set(self.stages[name].provides)
+            after = [rank[m] for m in self.plan.order if m in rank
+                     and outs & set(self.plan.requires[m])]
+            rank[name] = self.stages[name].cost + max(after, default=0.0)
+        return rank
 
     def context(self, name, outputs, progress):
         stage = self.stages[name]
@@ -169,60 +182,74 @@ class _StageTasks:
                             workers=self.workers if self.workers > 1 else "auto")
 
     def run(self, progress):
-        """(stage name, outcome) for every planned stage, as each completes. Cached parts,
-        and a stage that is the only one to run at that moment, run in this process; the
-        others start on the process pool (created on first use) as soon as their inputs are
-        there, the longest first. A stage's figures are a task of their own, so the stages
-        that need its result start while they render."""
-        outputs, waiting, running, pool, done = {}, list(self.plan.order), {}, None, {}
+        """(stage name, outcome) for every planned stage, as each completes. Cached parts run
+        in this process; so does all of it with one worker, or a task that is the only one
+        left to start with nothing running. Otherwise tasks start on the process pool
+        (created on first use) as workers come free, the highest rank first (the longest
+        chain of work); a stage's figures are a task of their own, so the stages that need
+        its result start while they render."""
+        outputs, waiting, running, pending, pool, done = {}, list(self.plan.order), {}, [], None, {}
         before = set(multiprocessing.active_children())
+        figure_rank = 0.5                     # leaves: nothing waits for a figure
 
-        def submit(kind, name, function, *args):
-            nonlocal pool
-            if pool is None:
-                pool = ProcessPoolExecutor(max_workers=self.workers,
-                                           initializer=pool_worker_setup)
-            running[pool.submit(function, *args)] = (kind, name)
-
-        def figures_of(name, part):
-            """The stage's result is in: its figures from the cache, or a task for them."""
-            stage, ctx = self.stages[name], self.context(name, outputs, _quiet)
+        def result_in(name, part):
+            """The stage's result is in: its figures from the cache, or a task for them;
+            (name, outcome) once both are there."""
+            stage = self.stages[name]
             done[name] = part
             outputs.update(part.result.outputs)
+            ctx = self.context(name, outputs, _quiet)
             figures = _figure_task(stage, part.result, ctx, self.keys[name], self.formats,
-                                   compute=self.workers == 1)
+                                   compute=False)
             if figures is None:
-                submit("figures", name, _figure_task, stage, part.result, ctx, self.keys[name],
-                       self.formats)
+                pending.append((figure_rank, "figures", name,
+                                (stage, part.result, ctx, self.keys[name], self.formats)))
                 return None
-            return name, dataclasses.replace(part, figures=figures[0],
+            return name, dataclasses.replace(part, figures=figures[0], figure_seconds=figures[1])
+
+        def figures_in(name, figures):
+            return name, dataclasses.replace(done[name], figures=figures[0],
                                              figure_seconds=figures[1])
 
+        def finish(kind, name, value):
+            return result_in(name, value) if kind == "result" else figures_in(name, value)
+
         try:
-            while waiting or running:
-                ready = [n for n in waiting if all(r in outputs for r in self.plan.requires[n])]
-                for name in sorted(ready, key=lambda n: -self.stages[n].cost):
+            while waiting or running or pending:
+                for name in [n for n in waiting
+                             if all(r in outputs for r in self.plan.requires[n])]:
                     waiting.remove(name)
                     stage, ctx = self.stages[name], self.context(name, outputs, progress)
-                    part = _result_task(stage, ctx, self.keys[name],
-                                        compute=self.workers == 1 or (len(ready) == 1
-                                                                      and not running))
-                    if part is None:
-                        submit("result", name, _result_task, stage,
-                               dataclasses.replace(ctx, progress=_quiet), self.keys[name])
-                    elif (finished := figures_of(name, part)) is not None:
-                        yield finished
-                if running:
+                    part = _result_task(stage, ctx, self.keys[name], compute=False)
+                    if part is not None:
+                        if (finished := result_in(name, part)) is not None:
+                            yield finished
+                        continue
+                    pending.append((self.rank[name], "result", name,
+                                    (stage, ctx, self.keys[name])))
+                pending.sort(key=lambda task: -task[0])
+                while pending and len(running) < self.workers:
+                    if self.workers == 1 or (len(pending) == 1 and not running
+                                             and not waiting):
+                        _, kind, name, args = pending.pop(0)
+                        function = _result_task if kind == "result" else _figure_task
+                        if (finished := finish(kind, name, function(*args))) is not None:
+                            yield finished
+                        break                 # new outputs: look at the waiting stages again
+                    _, kind, name, args = pending.pop(0)
+                    if pool is None:
+                        pool = ProcessPoolExecutor(max_workers=self.workers,
+                                                   initializer=pool_worker_setup)
+                    if kind == "result":
+                        stage, ctx, key = args
+                        args = (stage, dataclasses.replace(ctx, progress=_quiet), key)
+                    function = _result_task if kind == "result" else _figure_task
+                    running[pool.submit(function, *args)] = (kind, name)
+                if running and (len(running) >= self.workers or not pending):
                     complete, _ = wait(running, return_when=FIRST_COMPLETED)
                     for future in complete:
                         kind, name = running.pop(future)
-                        if kind == "result":
-                            finished = figures_of(name, future.result())
-                        else:
-                            figures, seconds = future.result()
-                            finished = name, dataclasses.replace(done[name], figures=figures,
-                                                                 figure_seconds=seconds)
-                        if finished is not None:
+                        if (finished := finish(kind, name, future.result())) is not None:
                             yield finished
         except BaseException:
             # an error or Ctrl-C: stop the stages still running now, not when they finish

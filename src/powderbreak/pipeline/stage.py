@@ -212,7 +212,8 @@ class Stage:
     #: quantity outside them is an error
     quantities: tuple[str, ...] = ()
     #: rough run time relative to a light stage, only for the order in which a parallel run
-    #: starts the stages that are ready (the longest first; results never depend on it)
+    #: starts the stages that are ready (the longest chain of work first; results never
+    #: depend on it)
     cost: float = 1.0
     #: options the stage once had that are set elsewhere now: old option name → the key path
     #: where it is set (e.g. "parameters.powder.solid_density"); a scene that still sets one

@@ -191,7 +191,7 @@ def validate(options, params, radii):
 
 
 STAGES.register("line_transport", Stage(
-    name="line_transport", description="solids speed along the line and particles followed "
+    name="line_transport", cost=3.0, description="solids speed along the line and particles followed "
     "through the bends (any Stokes number)", reads=("material", "gas", "line", "conditions"),
     quantities=('speed_model', 'centreline_gas_speed', 'first_bend_secondary_speed',
                 'max_impact_speed', 'max_impact_speed_ratio', 'hit_fraction_quadrature_error',
