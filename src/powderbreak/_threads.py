@@ -32,6 +32,17 @@ def blas_threads(limit: int = 1):
         yield
 
 
+def auto_workers(tasks: int | None = None) -> int:
+    """Worker processes for "auto": two where the machine has two cores or more (at most
+    ``tasks``), one inside a pool's worker (a sweep's, a fit's, a scene's), whose siblings
+    already use the cores."""
+    import multiprocessing
+    import os
+    if multiprocessing.parent_process() is not None:
+        return 1
+    return max(1, min(2, os.cpu_count() or 1, tasks or 2))
+
+
 def pool_worker_setup() -> None:
     """Initializer of powderbreak's process pools: each worker uses one BLAS thread for its
     whole life, and ends when the process that started it ends.

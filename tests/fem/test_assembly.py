@@ -29,3 +29,19 @@ def test_stiffness_stress_matrices_and_single_load_recovery_equal_the_forms(orde
     again = pr.solve(0.02)                 # the second: the stress matrices, built once
     assert "G" in pr._cache
     assert np.abs(again.nodal_stress - sol.nodal_stress).max() <= 1e-11
+
+
+def test_a_block_of_load_steps_recovers_as_each_step_alone():
+    """A contact curve's fields in one block solve and projection equal each step's own; a
+    single first step takes the quadrature path and builds no stress matrices."""
+    from powderbreak.fem.contact import sphere_on_plane
+    problem = sphere_on_plane((0.01,), None, 0.3, 2)
+    states = [problem.solve(z) for z in (5e-5, 1e-4, 1.5e-4)]
+    first = problem.stress(states[0]).nodal_stress
+    assert "G" not in problem.body1.problem._cache
+    block = [s.nodal_stress for s in problem.stresses(states)]
+    alone = [problem.stress(s).nodal_stress for s in states]
+    scale = np.abs(first).max()
+    assert np.abs(block[0] - first).max() <= 1e-11 * scale       # the two paths, round-off
+    for b, a in zip(block, alone):
+        assert np.abs(b - a).max() <= 1e-13 * scale

@@ -215,14 +215,11 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     CorrectionTable
         The table with its load curves.
     """
-    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from .._threads import pool_worker_setup
-    import os
+    from .._threads import auto_workers, pool_worker_setup
     if workers == "auto":
-        nested = multiprocessing.parent_process() is not None
-        workers = 1 if nested else min(2, os.cpu_count() or 1, len(walls) * len(radius_ratios))
+        workers = auto_workers(len(walls) * len(radius_ratios))
     fields = any(c != "pressure" for c in criteria)
     values = {c: np.full((len(walls), len(radius_ratios), len(strengths)), np.nan) for c in criteria}
     cases = [(i, t, j, q) for i, t in enumerate(walls) for j, q in enumerate(radius_ratios)]

@@ -206,19 +206,29 @@ class HertzProblem:
 
     def recover_stresses(self, u):
         """:meth:`recover_stress` of several load cases (the columns of ``u``) at once:
-        (cases, 4, scalar dofs). The displacement formulation builds the four stress
-        matrices G once and projects every case in one block solve."""
+        (cases, 4, scalar dofs). With the displacement formulation, from a second case on
+        the four stress matrices G are built once and every case is projected in one block
+        solve; a single first case takes the quadrature path of :meth:`recover_stress`."""
         u = np.asarray(u, float)
-        if self.formulation != "displacement":
+        if self.formulation != "displacement" or u.shape[1] == 1:
             return np.array([self.recover_stress(col) for col in u.T])
-        from skfem import asm
+        self._cache["recoveries"] = self._cache.get("recoveries", 0) + u.shape[1]
+        return self._project_by_matrices(u)
+
+    def _mass_solver(self):
+        """b ↦ M⁻¹b for the scalar (plane-measure) mass matrix, factored once."""
         if "M" not in self._cache:
+            from skfem import asm
             self._cache["M"], _ = factorize(asm(forms.plane_mass, self.scalar_basis), "superlu")
+        return self._cache["M"]
+
+    def _project_by_matrices(self, u):
+        """(cases, 4, scalar dofs) of the displacement columns u through G u (built once)."""
         if "G" not in self._cache:
             self._cache["G"] = stress_matrices(self.basis, self.scalar_basis, self.lam, self.mu)
         k = u.shape[1]
         rhs = np.concatenate([g @ u for g in self._cache["G"]], axis=1)   # (dofs, 4 k)
-        return np.asarray(self._cache["M"](rhs)).reshape(-1, 4, k).transpose(2, 1, 0)
+        return np.asarray(self._mass_solver()(rhs)).reshape(-1, 4, k).transpose(2, 1, 0)
 
     def recover_stress(self, u):
         """L² projection (plane measure) of σ_r, σ_z, σ_θ, τ_rz onto the scalar basis.
@@ -227,26 +237,22 @@ class HertzProblem:
         second on (a contact curve) the four stress matrices G are built once and each load
         case is a sparse product, G u (the same projection to round-off)."""
         from skfem import asm
-        if "M" not in self._cache:
-            self._cache["M"], _ = factorize(asm(forms.plane_mass, self.scalar_basis), "superlu")
+        mass = self._mass_solver()
         if self.formulation == "displacement":
             calls = self._cache["recoveries"] = self._cache.get("recoveries", 0) + 1
             if calls == 1:
                 rhs = projection_rhs(self.scalar_basis,
                                      stress_at_points(self.basis, u, self.lam, self.mu))
-                return self._cache["M"](rhs.T).T          # the four components in one solve
-            if "G" not in self._cache:
-                self._cache["G"] = stress_matrices(self.basis, self.scalar_basis, self.lam,
-                                                   self.mu)
-            return self._cache["M"](np.column_stack([g @ u for g in self._cache["G"]])).T
+                return mass(rhs.T).T          # the four components in one solve
+            return self._project_by_matrices(np.asarray(u, float)[:, None])[0]
         uh = self.basis.interpolate(u)
         extra = {}
         if self.formulation == "projected":
             # the element-mean volumetric strain, smoothed by the same L² projection
             mean = self.p0_basis.interpolate((self.B @ u) / self.m0)
-            nodal = self._cache["M"](asm(forms.projection_rhs, self.scalar_basis, f=mean))
+            nodal = mass(asm(forms.projection_rhs, self.scalar_basis, f=mean))
             extra["trace"] = self.scalar_basis.interpolate(nodal)
-        return np.array([self._cache["M"](asm(forms.stress_component(i, self.lam, self.mu),
+        return np.array([mass(asm(forms.stress_component(i, self.lam, self.mu),
                                               self.scalar_basis, u=uh, **extra))
                          for i in range(4)])
 

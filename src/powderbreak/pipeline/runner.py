@@ -10,7 +10,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._threads import pool_worker_setup
+from .._threads import auto_workers, pool_worker_setup
 from ..errors import ParameterError
 from .cache import ResultCache, cache_key
 from .plan import Plan, plan_scene
@@ -128,10 +128,8 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
 def stage_workers(jobs="auto") -> int:
     """Worker processes for a scene's stages: ``jobs`` ≥ 1, or "auto" (two where the
     machine has two cores or more and this process is not itself a pool's worker)."""
-    import os
     if jobs == "auto":
-        nested = multiprocessing.parent_process() is not None
-        return 1 if nested else min(2, os.cpu_count() or 1)
+        return auto_workers()
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ParameterError(f"jobs = {jobs!r}: allowed a whole number ≥ 1 or 'auto'")
     return jobs
