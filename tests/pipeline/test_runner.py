@@ -133,6 +133,7 @@ def test_stages_side_by_side_give_the_same_report(tmp_path):
         assert summaries[1][part] == summaries[2][part], part
     figures = {j: sorted(p.name for p in (tmp_path / f"out{j}").glob("*.png")) for j in runs}
     assert figures[1] == figures[2] and figures[1]
+    assert runs[1].figures_relaid == runs[2].figures_relaid == {}   # the margins held
 
 
 def _refusing_stage(ctx):

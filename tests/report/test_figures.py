@@ -8,7 +8,7 @@ import textwrap
 
 import pytest
 
-from powderbreak.report.figures import FORMATS, PNG_DPI, new_figure, render, tidy
+from powderbreak.report.figures import FORMATS, PNG_DPI, layout_problems, new_figure, render, tidy
 
 
 def _png_size(data: bytes):
@@ -72,3 +72,83 @@ def test_library_code_never_imports_pyplot(tmp_path):
     """)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-3000:]
+
+
+def _drawn(fig):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    canvas = FigureCanvasAgg(fig)
+    fig.set_dpi(PNG_DPI)
+    canvas.draw()
+    return canvas.get_renderer()
+
+
+def _image(ax):
+    import numpy as np
+    return ax.pcolormesh(np.arange(4), np.arange(3), np.arange(6.0).reshape(2, 3))
+
+
+def test_the_fixed_margins_hold_colorbars_twin_axes_and_rotated_labels():
+    """Every kind of panel the stages draw fits its fixed margins: nothing is cut off or
+    overlaps, so it is drawn once (no second layout)."""
+    figures = []
+    fig, axes = new_figure(ncols=3, width=4.2, colorbar="each")
+    for ax in axes:
+        ax.set_xscale("log")
+        fig.colorbar(_image(ax), ax=ax, label="log10 collision / critical")
+        ax.set_xlabel("radius a (µm)")
+    axes[0].set_ylabel("radius α (µm)")
+    figures.append(fig)
+    fig, axes = new_figure(ncols=3, width=3.6, height=3.6, colorbar="shared")
+    for ax in axes:
+        img = _image(ax)
+        ax.set_title("t/a = 0.02", fontsize=9)
+    fig.colorbar(img, ax=axes, label="von Mises / p0", shrink=0.8)
+    figures.append(fig)
+    fig, ax = new_figure(right_axis=True)
+    ax.semilogx([5, 500], [0.0, 1.0])
+    ax.set_ylabel("fraction touching the wall")
+    ax.twinx().set_ylabel("impacts per particle")
+    figures.append(fig)
+    fig, ax = new_figure(right_axis=True, margins={"bottom": 1.1})
+    ax.plot(range(6), [0, 0, 0.017, 0.017, 0.035, 0.035], "o-")
+    ax.set_xticks(range(6), ["inlet", "straight 1", "bend 1", "straight 2", "bend 2",
+                             "straight 3"], rotation=45, ha="right", fontsize=7)
+    ax.secondary_yaxis("right", functions=(lambda d: d / 3.77, lambda p: 3.77 * p))
+    ax.set_title("inlet 376.9 kg/m³, outlet 377.0 kg/m³ (+0.01 %)", fontsize=9)
+    figures.append(fig)
+    for fig in figures:
+        problems = []
+        render(fig, problems=problems)
+        assert problems == [] and fig.get_layout_engine() is None
+        assert layout_problems(fig, _drawn(fig)) == []
+
+
+def test_text_the_margins_cut_off_is_found_and_laid_out_again():
+    """Tick labels too long for the left margin, a twin axis without room on the right, and
+    a panel's labels running into its neighbour are found; render lays such a figure out
+    again with constrained layout, which then fits."""
+    from matplotlib.ticker import FuncFormatter
+    fig, ax = new_figure()
+    ax.plot([0, 1], [0, 1])
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.8f} (a long tick label)"))
+    assert any("y axis is cut off" in p for p in layout_problems(fig, _drawn(fig)))
+    problems = []
+    render(fig, problems=problems)
+    assert problems and fig.get_layout_engine() is not None
+    assert layout_problems(fig, _drawn(fig)) == []
+
+    fig, ax = new_figure()
+    ax.plot([0, 1], [0, 1])
+    ax.secondary_yaxis("right").set_ylabel("change (%)")
+    assert any("cut off" in p for p in layout_problems(fig, _drawn(fig)))
+
+    fig, (left, right) = new_figure(ncols=2)
+    right.set_ylabel("a label\nover\nfour lines", fontsize=30)
+    assert any("overlaps" in p for p in layout_problems(fig, _drawn(fig)))
+
+
+def test_new_figure_refuses_what_it_cannot_lay_out():
+    with pytest.raises(ValueError, match="colorbar = 'left'"):
+        new_figure(colorbar="left")
+    with pytest.raises(ValueError, match="no room inside the margins"):
+        new_figure(width=0.9)

@@ -20,7 +20,8 @@ from .stage import StageContext, StageResult, parameters_for
 @dataclass
 class RunResult:
     """What a run produced: the plan, each stage's result, seconds and cache hits, the folder
-    the report went to (``None`` when nothing was written) and the figure files."""
+    the report went to (``None`` when nothing was written), and the figures whose fixed
+    margins cut something off, so that they were laid out again (``figures_relaid``)."""
 
     scene: object
     plan: Plan
@@ -34,6 +35,7 @@ class RunResult:
     sweep_seconds: float = 0.0
     wall_seconds: float = 0.0       # the whole run, stages side by side counted once
     workers: int = 1                # processes the stages ran on
+    figures_relaid: dict = field(default_factory=dict)   # figure name -> what cut it off
 
 
 _PROGRESS = {"enabled": True}
@@ -113,6 +115,7 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
         run.results[name], figures[name] = outcome.result, outcome.figures
         run.cached[name], run.seconds[name] = outcome.cached, outcome.seconds
         run.figure_seconds += outcome.figure_seconds
+        run.figures_relaid.update({f.name: f.relaid for f in outcome.figures if f.relaid})
     run.results = {name: run.results[name] for name in plan.order}
     if write and scene.raw.get("sweep", {}).get("vary"):
         _run_scene_sweep(run, cache_dir, use_cache, bar)
@@ -289,8 +292,11 @@ def _figure_task(stage, result, ctx, key, formats, compute=True):
         if not compute:
             return None
         from ..report.figures import render
-        figures = [RenderedFigure(spec.name, spec.caption, render(spec.figure, formats))
-                   for spec in stage.figures(result, ctx)]
+        figures = []
+        for spec in stage.figures(result, ctx):
+            problems = []
+            files = render(spec.figure, formats, problems=problems)
+            figures.append(RenderedFigure(spec.name, spec.caption, files, tuple(problems)))
         cache.store(entry, key, figures)
     return figures, time.perf_counter() - t0
 
@@ -309,11 +315,13 @@ def _run_scene_sweep(run, cache_dir, use_cache, bar):
 @dataclass(frozen=True)
 class RenderedFigure:
     """A stage figure rendered in each requested format (``"png"``, ``"svg"``, ``"pdf"`` →
-    bytes), with its file stem and caption."""
+    bytes), with its file stem and caption, and ``relaid``: the layout problems that made
+    :func:`~powderbreak.report.figures.render` lay it out again (none: its margins held)."""
 
     name: str
     caption: str
     files: dict
+    relaid: tuple = ()       # what cut the fixed layout off, so that it was laid out again
 
     @property
     def png(self) -> bytes:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import io
 
+import numpy as np
+
 #: The formats a figure can be written in; PNG always, vector formats on request.
 FORMATS = ("png", "svg", "pdf")
 
@@ -18,13 +20,46 @@ FORMATS = ("png", "svg", "pdf")
 PNG_DPI = 160
 
 
-def new_figure(ncols: int = 1, width: float = 5.5, height: float = 3.8, nrows: int = 1,
-               **subplot_kw):
-    """A new (Figure, axes) pair with constrained layout; ``width`` and ``height`` (inch) are
-    per panel."""
+#: Room around the panels (inch) when the layout is fixed: tick labels and an axis label on
+#: the left and below, a title above, a little on the right.
+MARGINS = {"left": 0.8, "bottom": 0.6, "top": 0.4, "right": 0.2}
+#: Room a colorbar's ticks and label take to the right of its panel(s), or a second y axis
+#: (twinx) on the right (inch); the bar itself is taken from the panel, as matplotlib does.
+SIDE_AXIS = 0.85
+
+
+def new_figure(ncols: int = 1, width: float = 5.5, height: float = 3.8, nrows: int = 1, *,
+               colorbar: str | None = None, right_axis: bool = False,
+               margins: dict | None = None, **subplot_kw):
+    """A new (Figure, axes) pair; ``width`` and ``height`` (inch) are per panel.
+
+    The panels sit in fixed margins (:data:`MARGINS`, inch; ``margins`` overrides some of
+    them, e.g. a deeper bottom under rotated tick labels) with room on the right for a
+    colorbar (``colorbar="each"``: one per panel, ``"shared"``: one for all) or a second y
+    axis (``right_axis``). A fixed layout draws once, where matplotlib's constrained layout
+    measures every text twice before it draws (two thirds of a figure's time); :func:`render`
+    checks that nothing is cut off or overlaps and lays out with constrained layout where
+    something is.
+    """
     from matplotlib.figure import Figure
-    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
-    axes = fig.subplots(nrows, ncols, **subplot_kw)
+    if colorbar not in (None, "each", "shared"):
+        raise ValueError(f"colorbar = {colorbar!r}: use None, 'each' or 'shared'")
+    m = {**MARGINS, **(margins or {})}
+    side = SIDE_AXIS if (colorbar or right_axis) else 0.0
+    between_cols = m["left"] + m["right"] + (side if colorbar == "each" else 0.0)
+    between_rows = m["bottom"] + m["top"]
+    fig_w, fig_h = width * ncols, height * nrows
+    right = m["right"] + side
+    panel_w = (fig_w - m["left"] - right - (ncols - 1) * between_cols) / ncols
+    panel_h = (fig_h - m["bottom"] - m["top"] - (nrows - 1) * between_rows) / nrows
+    if panel_w <= 0 or panel_h <= 0:
+        raise ValueError(f"a {width:g} × {height:g} inch panel leaves no room inside the "
+                         "margins")
+    grid = {"left": m["left"] / fig_w, "right": 1 - right / fig_w,
+            "bottom": m["bottom"] / fig_h, "top": 1 - m["top"] / fig_h,
+            "wspace": between_cols / panel_w, "hspace": between_rows / panel_h}
+    fig = Figure(figsize=(fig_w, fig_h))
+    axes = fig.subplots(nrows, ncols, gridspec_kw=grid, **subplot_kw)
     return fig, axes
 
 
@@ -63,20 +98,102 @@ def _round_log_ticks(lo: float, hi: float, most: int = 5) -> list:
     return ticks[::step]
 
 
-def render(fig, formats=("png",)) -> dict[str, bytes]:
+def render(fig, formats=("png",), *, problems: list | None = None) -> dict[str, bytes]:
     """The figure's bytes in each of ``formats`` (subset of :data:`FORMATS`); axes are tidied
-    first. Vector formats carry no creation date."""
+    first. Vector formats carry no creation date.
+
+    The figure is drawn once at :data:`PNG_DPI`, and the PNG is that drawing. Should any text
+    then be cut off at the figure's edge or overlap another panel (:func:`layout_problems`:
+    long tick labels in a fixed layout), the figure is laid out again by constrained layout
+    and redrawn; what forced it is appended to ``problems`` when a list is given (a figure
+    that needs it deserves more room in :func:`new_figure`)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.image import imsave
     unknown = [f for f in formats if f not in FORMATS]
     if unknown:
         raise ValueError(f"figure format {unknown[0]!r} is not one of {', '.join(FORMATS)}")
     tidy(*fig.axes)
+    canvas = FigureCanvasAgg(fig)
+    fig.set_dpi(PNG_DPI)
+    canvas.draw()
+    found = layout_problems(fig, canvas.get_renderer()) if fig.get_layout_engine() is None else []
+    if found:
+        fig.set_layout_engine("constrained")
+        canvas.draw()
+        if problems is not None:
+            problems.extend(found)
     out = {}
     for f in formats:
         buf = io.BytesIO()
-        metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(f)
-        fig.savefig(buf, format=f, dpi=PNG_DPI, metadata=metadata)
+        if f == "png":
+            # the drawing above, as savefig would write it (savefig would draw it again)
+            imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=PNG_DPI)
+        else:
+            metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}[f]
+            fig.savefig(buf, format=f, dpi=PNG_DPI, metadata=metadata)
         out[f] = buf.getvalue()
     return out
+
+
+def layout_problems(fig, renderer, tolerance: float = 1.0) -> list[str]:
+    """What a drawn figure's layout gets wrong: a panel's tick labels, axis labels, title or
+    legend cut off at the figure's edge, or reaching into another panel (its frame or its
+    texts). A twin axis shares its panel's frame and may overlap it; ``tolerance`` in
+    pixels."""
+    edge = fig.bbox.padded(tolerance)
+    panels, problems = [], []
+    for i, ax in enumerate(_all_axes(fig)):
+        if not ax.get_visible():
+            continue
+        name = ax.get_label() or f"axes {i}"
+        texts = _text_regions(ax, renderer)
+        panels.append((name, ax, texts))
+        for what, box in texts:
+            if not (edge.x0 <= box.x0 and box.x1 <= edge.x1
+                    and edge.y0 <= box.y0 and box.y1 <= edge.y1):
+                problems.append(f"{name}: the {what} is cut off at the figure's edge")
+    for k, (name, ax, texts) in enumerate(panels):
+        for other_name, other, other_texts in panels[k + 1:]:
+            if np.allclose(ax.bbox.bounds, other.bbox.bounds) or other in ax.child_axes:
+                continue                       # a twin or a secondary axis: one frame
+            for (what, box), (other_what, other_box) in (
+                    [(t, (f"frame", other.bbox)) for t in texts]
+                    + [((f"frame", ax.bbox), t) for t in other_texts]
+                    + [(t, u) for t in texts for u in other_texts]):
+                inner = other_box.padded(-tolerance)
+                if inner.width > 0 and inner.height > 0 and box.overlaps(inner):
+                    problems.append(f"{name}'s {what} overlaps {other_name}'s {other_what}")
+    return problems
+
+
+def _all_axes(fig) -> list:
+    """The figure's axes with their secondary axes (children, not in ``fig.axes``)."""
+    found = []
+
+    def add(ax):
+        found.append(ax)
+        for child in ax.child_axes:
+            add(child)
+    for ax in fig.axes:
+        add(ax)
+    return found
+
+
+def _text_regions(ax, renderer) -> list:
+    """(what, display box) of each axis' tick labels with its label, the title and the
+    legend of an axes."""
+    regions = []
+    for what, axis in (("x axis", ax.xaxis), ("y axis", ax.yaxis)):
+        box = axis.get_tightbbox(renderer) if axis.get_visible() else None
+        if box is not None and box.width > 0:
+            regions.append((what, box))
+    for title in (ax.title, ax._left_title, ax._right_title):
+        if title.get_text() and title.get_visible():
+            regions.append(("title", title.get_window_extent(renderer)))
+    legend = ax.get_legend()
+    if legend is not None and legend.get_visible():
+        regions.append(("legend", legend.get_window_extent(renderer)))
+    return regions
 
 
 def save(fig, path, formats=("png",)) -> list:

@@ -96,7 +96,7 @@ def figures(result, ctx):
     from ..report.figures import new_figure
     state = ctx.inputs["psd_evolution"]
     rho = result.outputs["bulk_density"]
-    fig, ax = new_figure()
+    fig, ax = new_figure(right_axis=True, margins={"bottom": 1.1})
     rho = np.asarray(rho, float)
     ax.plot(range(len(rho)), rho - rho[0], "o-")
     ax.set_xticks(range(len(rho)), state.labels, rotation=45, ha="right", fontsize=7)

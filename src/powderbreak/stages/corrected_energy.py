@@ -265,7 +265,7 @@ def _correction_map_figure(table):
     import matplotlib
 
     from ..report.figures import new_figure
-    fig, axes = new_figure(ncols=2, width=5.0)
+    fig, axes = new_figure(ncols=2, width=5.0, colorbar="each")
     for ax, crit in zip(axes, ("pressure", "von_mises")):
         v = np.asarray(table.values[crit])[:, table.ratios.index(1.0)]
         rel = v / v[table.walls.index(1.0)]
@@ -289,7 +289,7 @@ def _correction_map_figure(table):
 
 def _failure_start_figure(starts, ac):
     from ..report.figures import new_figure
-    fig, axes = new_figure(ncols=len(starts), width=3.6, height=3.6)
+    fig, axes = new_figure(ncols=len(starts), width=3.6, height=3.6, colorbar="shared")
     axes = np.atleast_1d(axes)
     marks = {"pressure": ("^", "peak pressure"), "von_mises": ("o", "von Mises"),
              "tension": ("*", "principal tension")}

@@ -53,7 +53,7 @@ def figures(result, ctx):
         return []
     crit = ctx.inputs["critical_energy"]
     a = micrometres(crit.radii)
-    fig, axes = new_figure(ncols=3, width=4.2)
+    fig, axes = new_figure(ncols=3, width=4.2, colorbar="each")
     panels = ((crit.energy, "log10 critical energy (J)"),
               (result.extras["collision_energy"], "log10 collision energy (J)"),
               (result.outputs["energy_ratio"], "log10 collision / critical"))

@@ -141,7 +141,7 @@ def figures(result, ctx):
                         "sphere (FE) against the Huber field, and the hollow spheres with their "
                         "inner walls marked.", fig)]
     n = len(cases)
-    fig2, axes = new_figure(ncols=n, width=3.4, height=3.6)
+    fig2, axes = new_figure(ncols=n, width=3.4, height=3.6, colorbar="shared")
     axes = np.atleast_1d(axes)
     for axm, c in zip(axes, cases):
         img = axm.tripcolor(c.map_points[0] / ac, (1.0 - c.map_points[1]) / ac, c.triangles.T,

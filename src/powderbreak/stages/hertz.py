@@ -109,7 +109,7 @@ def figures(result, ctx):
     ax.set_title(f"report Figure 6 beside the sphere, ν = {nu:g}")
     ax.legend(fontsize=8)
     field = result.outputs["critical_energy"]
-    fig2, ax2 = new_figure()
+    fig2, ax2 = new_figure(colorbar="each")
     a = micrometres(field.radii)
     mesh = ax2.pcolormesh(a, a, np.log10(field.energy), shading="auto")
     ax2.set_xscale("log")

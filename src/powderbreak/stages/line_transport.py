@@ -134,7 +134,7 @@ def figures(result, ctx):
     from ..report.figures import micrometres, new_figure
     line = result.outputs["line_transport"]
     a = micrometres(ctx.radii)
-    fig, ax = new_figure()
+    fig, ax = new_figure(margins={"bottom": 1.1})
     picks = sorted({0, len(a) // 2, len(a) - 1})
     xs = np.arange(len(line.segments) + 1)
     for i in picks:
@@ -151,7 +151,7 @@ def figures(result, ctx):
     if not line.bends:
         return specs
     first = line.bends[0].impacts
-    fig2, ax2 = new_figure()
+    fig2, ax2 = new_figure(colorbar="each")
     imp = first.impacts
     sc = ax2.scatter(micrometres(first.radii[imp["size"]]), imp["normal_speed"], c=imp["order"],
                      s=6, cmap="viridis", vmin=1, vmax=max(4, int(imp["order"].max(initial=1))))
@@ -166,7 +166,7 @@ def figures(result, ctx):
     specs.append(FigureSpec("bend_impacts", "Every wall impact in the first bend (one dot per "
                             "impact and entry point), coloured by its order along the path, "
                             "below the speed bound.", fig2))
-    fig3, ax3 = new_figure()
+    fig3, ax3 = new_figure(right_axis=True)
     summary = dict(result.extras["summaries"])[line.bends[0].label]
     ax3.semilogx(a, summary["hit_fraction"], "o-", ms=3, label="fraction touching the wall")
     ax3.fill_between(a, summary["hit_fraction"] - summary["hit_fraction_error"],

@@ -135,7 +135,7 @@ def figures(result, ctx):
     ax_d.set_title("change from the inlet", fontsize=9)
     ax.legend(fontsize=7)
     d43, d50 = result.extras["d"]
-    fig2, ax2 = new_figure()
+    fig2, ax2 = new_figure(margins={"bottom": 1.1})
     ax2.plot(range(len(state.labels)), d43 * 1e6, "o-", label="D[4,3]")
     ax2.plot(range(len(state.labels)), d50 * 1e6, "s-", label="d50")
     ax2.set_xticks(range(len(state.labels)), state.labels, rotation=45, ha="right", fontsize=7)
