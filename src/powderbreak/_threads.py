@@ -44,8 +44,9 @@ def auto_workers(tasks: int | None = None) -> int:
 
 
 def pool_worker_setup() -> None:
-    """Initializer of powderbreak's process pools: each worker uses one BLAS thread for its
-    whole life, and ends when the process that started it ends.
+    """Initializer of powderbreak's process pools: each worker uses one BLAS thread and
+    small pages (:mod:`powderbreak._memory`) for its whole life, and ends when the process
+    that started it ends.
 
     Processes side by side already use the cores; OpenBLAS's threads in each of them (spinning
     while they wait) oversubscribe the machine and made a two-worker run twice as slow as one
@@ -61,6 +62,8 @@ def pool_worker_setup() -> None:
             wait([parent.sentinel])
             os._exit(1)
         threading.Thread(target=end_with_parent, daemon=True, name="end-with-parent").start()
+    from ._memory import advise_small_pages
+    advise_small_pages()
     if not ENABLED:
         return
     try:

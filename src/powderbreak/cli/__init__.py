@@ -79,7 +79,8 @@ def main(argv=None) -> int:
     traceback."""
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
-    with _watch_interrupts() as interrupted:
+    from .._memory import small_pages
+    with _watch_interrupts() as interrupted, small_pages():
         return _main(argv, debug, interrupted)
 
 

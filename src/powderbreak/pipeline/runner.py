@@ -96,7 +96,15 @@ def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = Tru
     a sweep or a fit, which already runs variants side by side); the results, the report and
     the cache do not depend on ``jobs``. ``convergence`` is the folder of a convergence study
     (``powderbreak convergence --out``) that the report quotes for the stages that ran.
+    numpy's huge-page advice is off while it runs (:mod:`powderbreak._memory`).
     """
+    from .._memory import small_pages
+    with small_pages():
+        return _run_scene(scene, out_dir, use_cache, cache_dir, progress, write, jobs,
+                          convergence)
+
+
+def _run_scene(scene, out_dir, use_cache, cache_dir, progress, write, jobs, convergence):
     start = time.perf_counter()
     study = (None, None)
     if write and convergence is not None:

@@ -1,0 +1,48 @@
+"""Large arrays without transparent huge pages.
+
+numpy asks the kernel for transparent huge pages on every large array (``madvise``). Where
+the kernel then defragments memory to find one at the first touch (``defrag = madvise``, the
+usual setting, on a machine up for long beside other programs), each new array stalls: on
+this machine the first assembly of a 39k-unknown stiffness took 0.6 s against 0.06 s for the
+same call again; the correction table's six load curves take 9.4 s with the advice and 7.4 s
+without, the default scene 13.4 s and 12.1 s, its system time 3.3 s and 1.8 s
+(reports/benchmarks/memory.md). powderbreak's arrays live for one kernel
+call each, so small pages cost it nothing measurable. The command line, :func:`run_scene`
+and every pool worker run with the advice off (:func:`small_pages`); numpy's own setting is
+restored on the way out. ``NUMPY_MADVISE_HUGEPAGE=1`` is not overridden outside these.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+#: On unless a benchmark switches it off to measure its effect (it changes speed only).
+ENABLED = True
+
+
+def _setter():
+    """numpy's switch of the huge-page advice (numpy ≥ 1.20), or None where it has none."""
+    for module in ("numpy._core.multiarray", "numpy.core.multiarray"):
+        try:
+            return __import__(module, fromlist=["_set_madvise_hugepage"])._set_madvise_hugepage
+        except (ImportError, AttributeError):
+            continue
+    return None
+
+
+def advise_small_pages() -> bool | None:
+    """Turn numpy's huge-page advice off for the rest of this process; returns the previous
+    setting (None: nothing was changed)."""
+    setter = _setter() if ENABLED else None
+    return None if setter is None else bool(setter(False))
+
+
+@contextlib.contextmanager
+def small_pages():
+    """numpy's huge-page advice off inside the block, as it was after it."""
+    previous = advise_small_pages()
+    try:
+        yield
+    finally:
+        if previous is not None:
+            _setter()(previous)

@@ -1,0 +1,76 @@
+"""The process-wide speed settings (powderbreak._threads, powderbreak._memory): set where
+powderbreak works, as they were outside, and for the whole life of a pool worker."""
+
+from concurrent.futures import ProcessPoolExecutor
+
+import pytest
+
+from powderbreak import _memory, _threads
+
+multiarray = pytest.importorskip("numpy._core.multiarray")
+
+
+def _advice() -> bool:
+    return bool(multiarray._get_madvise_hugepage())
+
+
+def _worker_settings():
+    from threadpoolctl import threadpool_info
+    blas = [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
+    return _advice(), blas
+
+
+@pytest.mark.parametrize("before", [True, False])
+def test_small_pages_inside_and_numpy_s_own_setting_after(before):
+    previous = multiarray._set_madvise_hugepage(before)
+    try:
+        with _memory.small_pages():
+            assert _advice() is False
+        assert _advice() is before
+    finally:
+        multiarray._set_madvise_hugepage(previous)
+
+
+def test_switched_off_small_pages_changes_nothing(monkeypatch):
+    monkeypatch.setattr(_memory, "ENABLED", False)
+    previous = multiarray._set_madvise_hugepage(True)
+    try:
+        with _memory.small_pages():
+            assert _advice() is True
+    finally:
+        multiarray._set_madvise_hugepage(previous)
+
+
+def test_a_pool_worker_runs_one_blas_thread_on_small_pages():
+    pytest.importorskip("threadpoolctl")
+    previous = multiarray._set_madvise_hugepage(True)
+    try:
+        with ProcessPoolExecutor(1, initializer=_threads.pool_worker_setup) as pool:
+            advice, blas = pool.submit(_worker_settings).result()
+    finally:
+        multiarray._set_madvise_hugepage(previous)
+    assert advice is False
+    assert all(n == 1 for n in blas)
+
+
+def test_the_command_line_and_run_scene_run_on_small_pages(monkeypatch):
+    """Both entry points hold the advice off while they work (seen from inside a stage's
+    place: the planner), and give numpy its setting back."""
+    import powderbreak.pipeline.runner as runner
+    from powderbreak.cli import main
+    seen = []
+
+    def plan(scene):
+        seen.append(_advice())
+        raise KeyboardInterrupt
+    monkeypatch.setattr(runner, "plan_scene", plan)
+    previous = multiarray._set_madvise_hugepage(True)
+    try:
+        assert main(["run", "critical_energy", "--quiet", "--no-cache"]) == 130
+        with pytest.raises(KeyboardInterrupt):
+            from powderbreak.scenes import load_scene
+            runner.run_scene(load_scene("critical_energy"), write=False, progress=False)
+        assert _advice() is True
+    finally:
+        multiarray._set_madvise_hugepage(previous)
+    assert seen == [False, False]
