@@ -4,6 +4,8 @@ entry is verified when read (format, key, checksum); writes are atomic."""
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import functools
 import hashlib
 import os
@@ -129,3 +131,27 @@ class ResultCache:
                     os.unlink(tmp)
                 except OSError:
                     pass
+
+
+#: The cache of the run in progress, for data derived from code and arguments alone (the
+#: finite-element meshes): the stage runner sets it to the run's own cache, so that
+#: ``--cache-dir`` holds them and ``--no-cache`` builds them afresh; elsewhere (a library
+#: call) the default cache directory.
+_RUN_CACHE: contextvars.ContextVar = contextvars.ContextVar("powderbreak_run_cache",
+                                                            default=None)
+
+
+def run_cache() -> ResultCache:
+    """The cache for derived data in this context (see :data:`_RUN_CACHE`)."""
+    cache = _RUN_CACHE.get()
+    return cache if cache is not None else ResultCache()
+
+
+@contextlib.contextmanager
+def using_cache(directory: Path | None, enabled: bool = True):
+    """Derived data (meshes) cached in ``directory`` (or not at all) inside the block."""
+    token = _RUN_CACHE.set(ResultCache(directory, enabled=enabled))
+    try:
+        yield
+    finally:
+        _RUN_CACHE.reset(token)

@@ -99,3 +99,23 @@ def test_uniform_refinement_keeps_geometry_and_tags():
     assert r.mesh.t.shape[1] == 16 * s.mesh.t.shape[1]
     nodes = np.unique(r.mesh.facets[:, r.mesh.boundaries["inner"]])
     np.testing.assert_allclose(np.hypot(*r.mesh.p[:, nodes]), 0.6, atol=1e-14)
+
+
+def test_built_meshes_are_kept_in_the_run_s_cache_or_nowhere(tmp_path):
+    """The stage runner points derived data at the run's cache: a mesh is stored there (and
+    found there, equal, by a fresh process's build), and a run without a cache stores none."""
+    from powderbreak.cache import using_cache
+    from powderbreak.fem import meshes
+    args = ((0.0431,), 0.377)                  # an argument set no other test builds
+    with using_cache(tmp_path / "run"):
+        mesh = meshes.sphere_section(*args, elements_per_contact=2, max_size=0.3)
+    stored = list((tmp_path / "run").glob("sphere-mesh-*.pkl"))
+    assert len(stored) == 1
+    meshes._MESHES.clear()                     # as a new process would start
+    with using_cache(tmp_path / "run"):
+        again = meshes.sphere_section(*args, elements_per_contact=2, max_size=0.3)
+    assert np.array_equal(again.mesh.p, mesh.mesh.p) and again is not mesh
+    meshes._MESHES.clear()
+    with using_cache(tmp_path / "off", enabled=False):
+        meshes.sphere_section(*args, elements_per_contact=2, max_size=0.3)
+    assert not (tmp_path / "off").exists() or not list((tmp_path / "off").iterdir())

@@ -232,3 +232,24 @@ def test_a_parallel_run_starts_the_longest_chain_first():
     assert rank["bulk_density"] == cost["bulk_density"]
     assert max(rank, key=rank.get) == "corrected_energy"
     assert rank["flow"] > rank["stress_depth"] == cost["stress_depth"]
+
+
+def test_a_stage_keeps_its_derived_data_in_the_run_s_cache(tmp_path, monkeypatch):
+    """Inside a stage, derived data (the finite-element meshes) go to the run's own cache
+    folder, and nowhere when the run has no cache: ``--cache-dir`` and ``--no-cache`` hold
+    for them as for the stage results."""
+    from powderbreak.cache import run_cache
+    seen = []
+    hertz = STAGES["hertz"]
+
+    def recording(ctx):
+        cache = run_cache()
+        seen.append((cache.directory, cache.enabled))
+        return hertz.run(ctx)
+    monkeypatch.setitem(STAGES._items, "hertz", dataclasses.replace(hertz, run=recording))
+    from powderbreak.scenes import load_scene
+    scene = load_scene("critical_energy")
+    run_scene(scene, write=False, cache_dir=tmp_path / "c", progress=False, jobs=1)
+    run_scene(scene, write=False, cache_dir=tmp_path / "d", use_cache=False, progress=False,
+              jobs=1)
+    assert seen == [(tmp_path / "c", True), (tmp_path / "d", False)]

@@ -245,7 +245,8 @@ def sphere_section(contact_radii, wall_thickness=None, section="half", *,
                    wall_elements=4) -> SphereMesh:
     """Build a graded meridian section of a sphere of outer radius 1 (see
     :func:`build_sphere_section`); each argument set is built once per process and kept in
-    the disk cache, so repeated calls return the same (immutable) mesh.
+    the disk cache (a scene's own, :func:`~powderbreak.cache.run_cache`), so repeated calls
+    return the same (immutable) mesh.
 
     Parameters
     ----------
@@ -288,8 +289,8 @@ def _cached_build(key):
     import hashlib
     import json
 
-    from ..cache import ResultCache, code_fingerprint
-    cache = ResultCache()
+    from ..cache import code_fingerprint, run_cache
+    cache = run_cache()
     digest = hashlib.sha256(json.dumps([repr(key), code_fingerprint()]).encode()).hexdigest()[:24]
     mesh = cache.load("sphere-mesh", digest)
     if mesh is None:

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._threads import auto_workers, pool_worker_setup
+from ..cache import using_cache
 from ..errors import ParameterError
 from .cache import ResultCache, cache_key
 from .plan import Plan, plan_scene
@@ -68,7 +69,8 @@ def _run_stage(stage, ctx: StageContext) -> StageResult:
         # errors), not findings of a run.
         warnings.simplefilter("ignore", DeprecationWarning)
         warnings.simplefilter("ignore", PendingDeprecationWarning)
-        result = stage.run(ctx)
+        with using_cache(ctx.cache_dir, enabled=ctx.use_cache):     # its meshes, too
+            result = stage.run(ctx)
     for w in caught:
         msg = f"{w.category.__name__}: {w.message}"
         if msg not in result.warnings:
