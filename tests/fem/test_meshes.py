@@ -119,3 +119,10 @@ def test_built_meshes_are_kept_in_the_run_s_cache_or_nowhere(tmp_path):
     with using_cache(tmp_path / "off", enabled=False):
         meshes.sphere_section(*args, elements_per_contact=2, max_size=0.3)
     assert not (tmp_path / "off").exists() or not list((tmp_path / "off").iterdir())
+
+
+@pytest.mark.parametrize("wall", [None, 0.05])
+def test_boundary_vertices_are_skfem_s_boundary_nodes(wall):
+    from powderbreak.fem.meshes import boundary_vertices, build_sphere_section
+    mesh = build_sphere_section((0.02, 0.1), wall, elements_per_contact=4).mesh
+    assert np.array_equal(boundary_vertices(mesh.t), np.sort(mesh.boundary_nodes()))

@@ -118,10 +118,21 @@ def _coarse_mesh(inner, section, h0):
     return MeshTri(p, np.ascontiguousarray(tri[:, keep]))
 
 
+def boundary_vertices(t) -> np.ndarray:
+    """The vertices on edges that belong to one triangle only, sorted: the boundary of a
+    triangulation ``t`` (3, elements), as ``Mesh.boundary_nodes`` finds it, from integer
+    edge keys (skfem builds every facet first, the dearest part of a refinement pass)."""
+    n = int(t.max()) + 1
+    edges = np.sort(np.concatenate([t[[0, 1]], t[[1, 2]], t[[0, 2]]], axis=1), axis=0)
+    keys, counts = np.unique(edges[0].astype(np.int64) * n + edges[1], return_counts=True)
+    once = keys[counts == 1]
+    return np.unique(np.concatenate([once // n, once % n]))
+
+
 def _project_boundary(mesh, inner):
     """Move boundary vertices off the axis and equator back onto their circle."""
     p = mesh.p.copy()
-    nodes = mesh.boundary_nodes()
+    nodes = boundary_vertices(mesh.t)
     x, z = p[0, nodes], p[1, nodes]
     rho = np.hypot(x, z)
     on_line = (x == 0.0) | (z == 0.0)
