@@ -46,3 +46,40 @@ def test_a_factor_that_pivots_falls_back_to_the_columns():
 def test_dofs_must_be_distinct_and_leave_others(dofs):
     with pytest.raises(ValueError, match="distinct and leave other unknowns"):
         condensed_inverse(laplacian(6), dofs)
+
+
+def test_any_elimination_order_gives_the_same_block():
+    """Keys set the order of the other unknowns; the block is the same to round-off."""
+    a = laplacian(30)
+    rng = np.random.default_rng(2)
+    dofs = rng.choice(a.shape[0], 40, replace=False)
+    reference = condensed_inverse(a, dofs).block
+    keyed = condensed_inverse(a, dofs, keys=rng.permutation(a.shape[0]).astype(float))
+    assert keyed.method == "schur"
+    assert np.abs(keyed.block - reference).max() <= 1e-12 * np.abs(reference).max()
+    with pytest.raises(ValueError, match="one number per unknown"):
+        condensed_inverse(a, dofs, keys=np.zeros(5))
+
+
+def test_vertex_keys_reduce_fill_as_minimum_degree_does():
+    """On a P2 vector stiffness of a graded sphere mesh, the order from the vertex graph
+    fills the factor no more than 5 % beyond SuperLU's minimum degree on the whole matrix
+    (measured: 0.3 % less; edge dofs placed after their later vertex instead fill it three
+    times as much)."""
+    from scipy.sparse.linalg import splu
+
+    from powderbreak.fem.hertz_loading import HertzProblem
+    from powderbreak.fem.linsolve import vertex_elimination_keys
+    from powderbreak.fem.meshes import sphere_section
+    problem = HertzProblem(sphere_section((0.01, 0.05), 0.1, elements_per_contact=4), 0.3, 2,
+                           "inertia")
+    k = sp.csc_matrix(problem.K[problem.free][:, problem.free])
+
+    def fill(order):
+        lu = splu(k[order][:, order], permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                  options={"SymmetricMode": True})
+        return lu.L.nnz + lu.U.nnz
+    keys = vertex_elimination_keys(problem.basis)[problem.free]
+    mmd = splu(k, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+    by_keys = fill(np.argsort(keys, kind="stable"))
+    assert by_keys <= 1.05 * (mmd.L.nnz + mmd.U.nnz)

@@ -47,7 +47,7 @@ from .._threads import blas_threads
 from .._validate import check_choice, check_positive, check_real
 from ..errors import ParameterError, ValidityWarning
 from .hertz_loading import HertzProblem
-from .linsolve import condensed_inverse
+from .linsolve import condensed_inverse, vertex_elimination_keys
 from .meshes import SphereMesh, sphere_section
 
 
@@ -187,7 +187,8 @@ class ContactBody:
         ``scale`` converts to body 1's units (1/R)."""
         p = self.problem
         rows = np.searchsorted(p.free, surface.dofs)
-        condensed = condensed_inverse(p.K[p.free][:, p.free], rows)
+        keys = vertex_elimination_keys(p.basis)[p.free]
+        condensed = condensed_inverse(p.K[p.free][:, p.free], rows, keys=keys)
         return SurfaceCompliance(condensed.block * (scale / self.modulus), p, rows,
                                  scale / self.modulus, condensed.solve)
 

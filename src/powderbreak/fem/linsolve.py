@@ -61,17 +61,20 @@ class CondensedInverse:
     method: str          # "schur": one factor with the dofs last; "columns": a block solve
 
 
-def condensed_inverse(matrix, dofs) -> CondensedInverse:
+def condensed_inverse(matrix, dofs, keys=None) -> CondensedInverse:
     """C = (A⁻¹)[dofs][:, dofs] for an SPD matrix A and a few hundred ``dofs``.
 
     Ordered last, the dofs form the trailing block of the factor: with P A Pᵀ = L U and the
     dofs in the last m places, the trailing m × m blocks give the Schur complement
-    S = L₂₂ U₂₂ of the other unknowns, and C = S⁻¹. The other unknowns take SuperLU's own
-    minimum-degree ordering (from a factor of their block), so the fill stays close to an
-    unconstrained factor's; the columns of C then cost one factor and an m × m inverse instead
-    of m solves (the contact compliance: 0.4 s against 2.5 s on 36k unknowns and 205 dofs,
-    equal to 1e-15). Should SuperLU pivot off the diagonal (it does not on an SPD matrix), C
-    comes from m solves instead (``method`` says which).
+    S = L₂₂ U₂₂ of the other unknowns, and C = S⁻¹. The other unknowns go first in a
+    fill-reducing order: ascending ``keys`` (one per unknown, e.g.
+    :func:`vertex_elimination_keys` of a finite-element basis: the same fill as a minimum
+    degree order of the block, found on the mesh's vertex graph in a fifteenth of the time),
+    or SuperLU's own minimum-degree order from a factor of their block. The columns of C then
+    cost one factor and an m × m inverse instead of m solves (the contact compliance: 0.4 s
+    against 2.5 s on 36k unknowns and 205 dofs, equal to 1e-15). Should SuperLU pivot off the
+    diagonal (it does not on an SPD matrix), C comes from m solves instead (``method`` says
+    which).
     """
     a = sp.csc_matrix(matrix)
     n = a.shape[0]
@@ -80,9 +83,16 @@ def condensed_inverse(matrix, dofs) -> CondensedInverse:
     others = np.setdiff1d(np.arange(n), dofs)
     if m == 0 or len(others) == 0 or len(np.unique(dofs)) != m:
         raise ValueError("dofs must be distinct and leave other unknowns")
-    ordering = splu(a[others][:, others], permc_spec="MMD_AT_PLUS_A",
-                    options={"SymmetricMode": True}).perm_c
-    order = np.concatenate([others[np.argsort(ordering)], dofs])
+    if keys is not None:
+        keys = np.asarray(keys, float)
+        if keys.shape != (n,):
+            raise ValueError(f"keys must give one number per unknown ({n}), got {keys.shape}")
+        first = others[np.argsort(keys[others], kind="stable")]
+    else:
+        ordering = splu(a[others][:, others], permc_spec="MMD_AT_PLUS_A",
+                        options={"SymmetricMode": True}).perm_c
+        first = others[np.argsort(ordering)]
+    order = np.concatenate([first, dofs])
     lu = splu(a[order][:, order], permc_spec="NATURAL", diag_pivot_thresh=0.0,
               options={"SymmetricMode": True})
 
@@ -116,6 +126,32 @@ def _trailing_block(factor, m) -> np.ndarray:
     out = np.zeros((m, m))
     out[rows[keep] - (n - m), cols[keep]] = values[keep]
     return out
+
+
+def vertex_elimination_keys(basis) -> np.ndarray:
+    """A fill-reducing elimination order of a P1 or P2 (vector) basis, as one key per dof:
+    SuperLU's minimum-degree order of the mesh's vertex graph (a matrix an eighth the size of
+    a P2 vector stiffness), each vertex's dofs at its place and each edge's dofs just after
+    its earlier vertex. On the correction table's meshes the factor has the fill of a
+    minimum-degree order of the whole stiffness (3.94M against 3.95M nonzeros)."""
+    mesh = basis.mesh
+    vertices = mesh.p.shape[1]
+    edges = mesh.facets
+    graph = sp.coo_matrix((np.ones(edges.shape[1]), (edges[0], edges[1])),
+                          shape=(vertices, vertices))
+    # a diagonally dominant matrix on the graph: the order depends on its pattern only
+    graph = (graph + graph.T + 10.0 * sp.eye(vertices)).tocsc()
+    place = splu(graph, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True}).perm_c
+    keys = np.empty(basis.N)
+    components = basis.nodal_dofs.shape[0]
+    for c in range(components):
+        keys[basis.nodal_dofs[c]] = place + c / (2.0 * components)
+    facet_dofs = getattr(basis, "facet_dofs", np.zeros((components, 0), int))
+    if facet_dofs.size:
+        earlier = np.minimum(place[edges[0]], place[edges[1]])
+        for c in range(components):
+            keys[facet_dofs[c]] = earlier + 0.5 + c / (2.0 * components) / 2.0
+    return keys
 
 
 def available_solvers() -> tuple[str, ...]:
