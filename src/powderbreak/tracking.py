@@ -520,9 +520,12 @@ def _contact_time(x0, v0, u0, c, lam, h, bend, contact_radius, iterations=12):
     to 1e-10 σ the outer end of the bracket (on or beyond the wall) is taken."""
     lo, hi = np.zeros_like(h), h.copy()
     t = h.copy()
+    tolerance = 1e-10 * bend.pipe_radius
     for _ in range(iterations):
         xt, vt = _etd_state(x0, v0, u0, c, lam, t)
         w = _wall_distance(xt, bend, contact_radius)
+        if np.all(np.abs(w) <= tolerance):
+            break                                  # Newton has converged everywhere
         out = w >= 0
         hi, lo = np.where(out, t, hi), np.where(out, lo, t)
         rate = np.sum(_wall_normal(xt, bend) * vt, axis=1)
@@ -533,7 +536,7 @@ def _contact_time(x0, v0, u0, c, lam, h, bend, contact_radius, iterations=12):
         if np.all(hi - lo <= 1e-12 * h):
             break
     xt, _ = _etd_state(x0, v0, u0, c, lam, t)
-    converged = np.abs(_wall_distance(xt, bend, contact_radius)) <= 1e-10 * bend.pipe_radius
+    converged = np.abs(_wall_distance(xt, bend, contact_radius)) <= tolerance
     return np.where(converged, t, hi)
 
 
