@@ -133,7 +133,18 @@ def vertex_elimination_keys(basis) -> np.ndarray:
     SuperLU's minimum-degree order of the mesh's vertex graph (a matrix an eighth the size of
     a P2 vector stiffness), each vertex's dofs at its place and each edge's dofs just after
     its earlier vertex. On the correction table's meshes the factor has the fill of a
-    minimum-degree order of the whole stiffness (3.94M against 3.95M nonzeros)."""
+    minimum-degree order of the whole stiffness (3.94M against 3.95M nonzeros).
+
+    Parameters
+    ----------
+    basis : skfem.Basis
+        A Lagrange P1 or P2 basis (scalar or vector) on a triangle mesh.
+
+    Returns
+    -------
+    ndarray
+        (dofs,) keys (–): eliminating the dofs in ascending order keeps the fill low.
+    """
     mesh = basis.mesh
     vertices = mesh.p.shape[1]
     edges = mesh.facets

@@ -119,9 +119,20 @@ def _coarse_mesh(inner, section, h0):
 
 
 def boundary_vertices(t) -> np.ndarray:
-    """The vertices on edges that belong to one triangle only, sorted: the boundary of a
-    triangulation ``t`` (3, elements), as ``Mesh.boundary_nodes`` finds it, from integer
-    edge keys (skfem builds every facet first, the dearest part of a refinement pass)."""
+    """The vertices on edges that belong to one triangle only: the boundary of a
+    triangulation, as ``Mesh.boundary_nodes`` finds it, from integer edge keys (skfem builds
+    every facet first, the dearest part of a refinement pass).
+
+    Parameters
+    ----------
+    t : ndarray
+        (3, elements) vertex indices of the triangles (–).
+
+    Returns
+    -------
+    ndarray
+        The boundary vertices' indices (–), sorted.
+    """
     n = int(t.max()) + 1
     edges = np.sort(np.concatenate([t[[0, 1]], t[[1, 2]], t[[0, 2]]], axis=1), axis=0)
     keys, counts = np.unique(edges[0].astype(np.int64) * n + edges[1], return_counts=True)
