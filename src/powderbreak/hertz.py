@@ -613,7 +613,10 @@ class AxisymmetricStress:
         """Principal stresses, sorted descending, stacked on the last axis (Pa)."""
         c = 0.5 * (self.sigma_r + self.sigma_z)
         rad = np.hypot(0.5 * (self.sigma_r - self.sigma_z), self.tau_rz)
-        return -np.sort(-np.stack([c + rad, c - rad, self.sigma_theta], axis=-1), axis=-1)
+        high, low, hoop = c + rad, c - rad, np.asarray(self.sigma_theta)
+        # the in-plane pair is ordered already: place the hoop stress (a sort, without one)
+        return np.stack([np.maximum(high, hoop), np.clip(hoop, low, high),
+                         np.minimum(low, hoop)], axis=-1)
 
     def max_shear(self) -> np.ndarray:
         """½(σ1 − σ3) (Pa)."""
