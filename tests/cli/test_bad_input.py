@@ -229,8 +229,9 @@ def test_an_unreachable_scheduler_fails_fast_with_one_line(tmp_path, capsys):
     err = _one_line_error(capsys, main(["sweep", "plant_air_speed", "--out",
                                         str(tmp_path / "o"), "--scheduler",
                                         "tcp://127.0.0.1:9", "--quiet"]))
-    assert "no Dask scheduler answered" in err
-    assert time.perf_counter() - t0 < 25            # not the 30 s default wait
+    assert "no Dask scheduler answered" in err and "connection refused" in err
+    assert time.perf_counter() - t0 < 5    # a refused connection is told at once, not after
+    #                                        the client's 10 s of retries
 
 
 def test_a_failed_computation_is_exit_1_with_one_line(tmp_path, capsys, monkeypatch):

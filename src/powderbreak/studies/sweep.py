@@ -281,6 +281,25 @@ def check_scheduler_address(address: str) -> str:
     return address.strip()
 
 
+def _refused(scheduler: str, timeout: float) -> None:
+    """A :class:`PowderbreakError` at once where nothing listens at a TCP address (the
+    connection is refused); Dask's client would retry for the whole ``timeout``. Other
+    protocols, and hosts that do not answer at all, are left to the client."""
+    import socket
+    protocol, _, rest = scheduler.rpartition("://")
+    if protocol not in ("", "tcp"):
+        return
+    host, _, port = rest.rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except ConnectionRefusedError:
+        raise PowderbreakError(f"--scheduler {scheduler!r}: no Dask scheduler answered "
+                               "(connection refused: nothing listens there); is it running, "
+                               "and reachable from here?") from None
+    except OSError:
+        return                                   # unresolvable, filtered: the client says
+
+
 def dask_executor(scheduler=None, local_workers=2, timeout=10.0):
     """(executor, closer) for a Dask scheduler address, or a LocalCluster when ``None``.
     An address that is malformed, or a scheduler that does not answer within ``timeout``
@@ -293,6 +312,7 @@ def dask_executor(scheduler=None, local_workers=2, timeout=10.0):
         raise PowderbreakError("the Dask path needs dask[distributed]: pip install "
                                "'powderbreak[dask]'") from None
     if scheduler:
+        _refused(scheduler, timeout)
         try:
             client = Client(scheduler, timeout=f"{timeout}s")
         except (OSError, TimeoutError, ValueError) as exc:
