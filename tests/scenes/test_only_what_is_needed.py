@@ -39,23 +39,27 @@ LIGHT = [n for n in builtin_scene_names() if not _needs_fem(plan_scene(load_scen
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", LIGHT)
-@pytest.mark.parametrize("figures", [False, True])
-def test_light_scenes_import_no_finite_elements(name, figures, tmp_path):
-    code = textwrap.dedent(f"""
-        import dataclasses, sys
-        from powderbreak.scenes import load_scene
-        from powderbreak.pipeline import run_scene
-        scene = load_scene({name!r})
-        # the scene's own sweep (tests/scenes/test_plant_line.py) is not what is checked here
-        raw = {{k: v for k, v in scene.raw.items() if k != "sweep"}}
-        scene = dataclasses.replace(scene, figures={figures}, raw=raw)
-        # one process, so that what the stages and figures import is imported here
-        run = run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, jobs=1)
-        assert tuple(run.results) == run.plan.order, (tuple(run.results), run.plan.order)
-        print("IMPORTED", sorted(m for m in {HEAVY!r} if m in sys.modules))
-    """)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env={**os.environ, "POWDERBREAK_CACHE": str(tmp_path / "cache")})
-    assert out.returncode == 0, out.stderr[-3000:]
-    expected = ["matplotlib"] if figures else []
-    assert f"IMPORTED {expected}" in out.stdout
+def test_light_scenes_import_no_finite_elements(name, tmp_path):
+    """Run cold without figures (the stages import no finite elements and no matplotlib),
+    then with figures from the same cache (drawing them imports matplotlib, still no finite
+    elements): each in a fresh process."""
+    for figures in (False, True):
+        code = textwrap.dedent(f"""
+            import dataclasses, sys
+            from powderbreak.scenes import load_scene
+            from powderbreak.pipeline import run_scene
+            scene = load_scene({name!r})
+            # the scene's own sweep (tests/scenes/test_plant_line.py) is not what is checked
+            raw = {{k: v for k, v in scene.raw.items() if k != "sweep"}}
+            scene = dataclasses.replace(scene, figures={figures}, raw=raw)
+            # one process, so that what the stages and figures import is imported here
+            run = run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, jobs=1)
+            assert tuple(run.results) == run.plan.order, (tuple(run.results), run.plan.order)
+            assert all(run.cached.values()) is {figures}, run.cached   # the second: warm
+            print("IMPORTED", sorted(m for m in {HEAVY!r} if m in sys.modules))
+        """)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             env={**os.environ, "POWDERBREAK_CACHE": str(tmp_path / "cache")})
+        assert out.returncode == 0, out.stderr[-3000:]
+        expected = ["matplotlib"] if figures else []
+        assert f"IMPORTED {expected}" in out.stdout, (figures, out.stdout)
