@@ -7,9 +7,9 @@ this machine the first assembly of a 39k-unknown stiffness took 0.6 s against 0.
 same call again; the correction table's six load curves take 9.4 s with the advice and 7.4 s
 without, the default scene 13.4 s and 12.1 s, its system time 3.3 s and 1.8 s
 (reports/benchmarks/memory.md). powderbreak's arrays live for one kernel
-call each, so small pages cost it nothing measurable. The command line, :func:`run_scene`
-and every pool worker run with the advice off (:func:`small_pages`); numpy's own setting is
-restored on the way out. ``NUMPY_MADVISE_HUGEPAGE=1`` is not overridden outside these.
+call each, so small pages cost it nothing measurable. The command line, :func:`run_scene`,
+the correction table's builder and every pool worker run with the advice off
+(:func:`small_pages`); numpy's own setting is restored on the way out. ``NUMPY_MADVISE_HUGEPAGE=1`` is not overridden outside these.
 """
 
 from __future__ import annotations

@@ -24,8 +24,9 @@ from powderbreak.studies.timing import benchmark_arguments
 #: the landed code's figures (issue 12), idle and with two busy processes, and the targets
 PREVIOUS = {"idle": 21.0, "busy": 45.0}
 TARGETS = {"idle": 12.0, "busy": 20.0}
-#: the previous session's figures (one process, after the accuracy work)
-BEFORE = {"idle": 25.7, "busy": 40.2}
+#: the previous session's figures (--jobs 2, before small pages, fixed figure margins and
+#: the keyed contact ordering; its meshes then came from the user's cache even in a cold run)
+BEFORE = {"idle": 14.6, "busy": 24.7}
 JOBS = ("2", "1")
 
 
@@ -74,7 +75,7 @@ def main(argv=None):
              "interleaved runs, an empty cache each time (cold); 'busy' beside two processes "
              "that spin a core each; `--jobs 2` (the default on two cores) runs the stages that "
              "do not depend on each other side by side, with their figures.", "",
-             "| case | median (s) | runs (s) | target (s) | last session, one process (s) "
+             "| case | median (s) | runs (s) | target (s) | last session, --jobs 2 (s) "
              "| landed (s) |", "|---|---|---|---|---|---|"]
     for load, jobs in times:
         lines.append(f"| cold, {load}, --jobs {jobs} | {statistics.median(times[load, jobs]):.1f} "

@@ -189,7 +189,7 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     """Compute C on the (walls × a/α × strengths) grid for every criterion; the load curves
     run on ``workers`` processes: "auto" takes two where the machine has two cores and this
     is not already a worker process (a sweep's), one otherwise (measured in
-    reports/benchmarks/contact.md: 4.3 s on two workers against 8.1 s on one).
+    reports/benchmarks/contact.md), on small pages (:mod:`powderbreak._memory`).
 
     Parameters
     ----------
@@ -215,6 +215,13 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
     CorrectionTable
         The table with its load curves.
     """
+    from .._memory import small_pages
+    with small_pages():
+        return _build_table(poisson, walls, strengths, criteria, order, progress,
+                            radius_ratios, workers)
+
+
+def _build_table(poisson, walls, strengths, criteria, order, progress, radius_ratios, workers):
     from concurrent.futures import ProcessPoolExecutor
 
     from .._threads import auto_workers, pool_worker_setup
