@@ -26,7 +26,7 @@ PREVIOUS = {"idle": 21.0, "busy": 45.0}
 TARGETS = {"idle": 12.0, "busy": 20.0}
 #: the previous session's figures (--jobs 2, before small pages, fixed figure margins and
 #: the keyed contact ordering; its meshes then came from the user's cache even in a cold run)
-BEFORE = {"idle": 14.6, "busy": 24.7}
+BEFORE = {("idle", "2"): 14.6, ("idle", "1"): 19.6, ("busy", "2"): 24.7, ("busy", "1"): 31.4}
 JOBS = ("2", "1")
 
 
@@ -74,13 +74,15 @@ def main(argv=None):
              f"`powderbreak run` (infant_formula) in a fresh process, medians of {args.repeats} "
              "interleaved runs, an empty cache each time (cold); 'busy' beside two processes "
              "that spin a core each; `--jobs 2` (the default on two cores) runs the stages that "
-             "do not depend on each other side by side, with their figures.", "",
-             "| case | median (s) | runs (s) | target (s) | last session, --jobs 2 (s) "
+             "do not depend on each other side by side, with their figures. Cold is all of "
+             "it, the finite-element meshes too: they are kept in the run's own cache (until "
+             "this session a 'cold' run read them from the user's cache).", "",
+             "| case | median (s) | runs (s) | target (s) | last session (s) "
              "| landed (s) |", "|---|---|---|---|---|---|"]
     for load, jobs in times:
         lines.append(f"| cold, {load}, --jobs {jobs} | {statistics.median(times[load, jobs]):.1f} "
                      "| " + ", ".join(f"{t:.1f}" for t in times[load, jobs])
-                     + f" | {TARGETS[load]:g} | {BEFORE[load]:g} | {PREVIOUS[load]:g} |")
+                     + f" | {TARGETS[load]:g} | {BEFORE[load, jobs]:g} | {PREVIOUS[load]:g} |")
     lines.append(f"| warm (all from the cache) | {statistics.median(warm):.2f} | "
                  + ", ".join(f"{t:.2f}" for t in warm) + " | – | – | – |")
     lines += ["", "Where the last idle cold run on one process spent its time (stages, then "
