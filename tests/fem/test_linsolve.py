@@ -83,3 +83,21 @@ def test_vertex_keys_reduce_fill_as_minimum_degree_does():
     mmd = splu(k, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
     by_keys = fill(np.argsort(keys, kind="stable"))
     assert by_keys <= 1.05 * (mmd.L.nnz + mmd.U.nnz)
+
+
+def test_a_keyed_factor_solves_as_the_minimum_degree_one():
+    """SuperLU in the vertex-graph order (no ordering step of its own) solves a stiffness
+    as its minimum-degree factor does, to round-off (condition ~1e5 here)."""
+    from powderbreak.fem.hertz_loading import HertzProblem
+    from powderbreak.fem.linsolve import factorize, vertex_elimination_keys
+    from powderbreak.fem.meshes import sphere_section
+    problem = HertzProblem(sphere_section((0.02,), None, elements_per_contact=4), 0.3, 2,
+                           "inertia")
+    k = problem.K[problem.free][:, problem.free]
+    b = np.random.default_rng(3).standard_normal((k.shape[0], 2))
+    plain, _ = factorize(k)
+    keyed, name = factorize(k, keys=vertex_elimination_keys(problem.basis)[problem.free])
+    assert name == "superlu"
+    x = plain(b)
+    assert np.abs(keyed(b) - x).max() <= 1e-9 * np.abs(x).max()
+    assert np.abs(keyed(b[:, 0]) - x[:, 0]).max() <= 1e-9 * np.abs(x).max()

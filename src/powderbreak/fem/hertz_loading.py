@@ -23,7 +23,7 @@ from .. import hertz as hz
 from ..hertz import AxisymmetricStress
 from . import forms
 from .assembly import projection_rhs, stiffness_matrix, stress_at_points, stress_matrices
-from .linsolve import factorize
+from .linsolve import factorize, vertex_elimination_keys
 from .meshes import SphereMesh, check_resolution, pole_element_size, sphere_section
 
 SUPPORTS = {"compression": "quarter", "inertia": "half"}
@@ -135,7 +135,8 @@ class HertzProblem:
         factored on first use and reused by every later load case."""
         if "K" not in self._cache:
             kff = self.K[self.free][:, self.free]
-            self._cache["K"], self._cache["solver"] = factorize(kff, self.solver)
+            keys = vertex_elimination_keys(self.basis)[self.free]
+            self._cache["K"], self._cache["solver"] = factorize(kff, self.solver, keys=keys)
         return self._cache["K"]
 
     def _solve_free(self, rhs):
