@@ -152,3 +152,22 @@ def test_new_figure_refuses_what_it_cannot_lay_out():
         new_figure(colorbar="left")
     with pytest.raises(ValueError, match="no room inside the margins"):
         new_figure(width=0.9)
+
+
+def test_an_annotation_past_the_edge_or_into_a_neighbour_is_found():
+    """Point labels (annotations) count as text: one running off the figure or into the next
+    panel sends the figure to constrained layout, which keeps it inside."""
+    fig, (left, right) = new_figure(ncols=2, width=4.0)
+    for ax in (left, right):
+        ax.plot([0, 1], [0, 1], "o-")
+        ax.set_ylabel("max over approaches |a_c/a_c,Hertz − 1|")
+    left.annotate("16 elements per a_c", (1, 1), xytext=(3, 3), textcoords="offset points",
+                  fontsize=7)
+    right.annotate("32 elements per a_c, far too long", (1, 0.5), xytext=(3, 3),
+                   textcoords="offset points", fontsize=7)
+    found = layout_problems(fig, _drawn(fig))
+    assert any("cut off" in p and "text" in p for p in found), found
+    assert any("overlaps" in p for p in found), found
+    problems = []
+    render(fig, problems=problems)
+    assert problems and layout_problems(fig, _drawn(fig)) == []

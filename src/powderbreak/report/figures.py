@@ -180,8 +180,8 @@ def _all_axes(fig) -> list:
 
 
 def _text_regions(ax, renderer) -> list:
-    """(what, display box) of each axis' tick labels with its label, the title and the
-    legend of an axes."""
+    """(what, display box) of each axis' tick labels with its label, the title, the legend
+    and the texts (annotations) of an axes."""
     regions = []
     for what, axis in (("x axis", ax.xaxis), ("y axis", ax.yaxis)):
         box = axis.get_tightbbox(renderer) if axis.get_visible() else None
@@ -193,6 +193,9 @@ def _text_regions(ax, renderer) -> list:
     legend = ax.get_legend()
     if legend is not None and legend.get_visible():
         regions.append(("legend", legend.get_window_extent(renderer)))
+    for text in ax.texts:                # annotations and texts placed in the panel
+        if text.get_visible() and text.get_text():
+            regions.append((f"text {text.get_text()[:20]!r}", text.get_window_extent(renderer)))
     return regions
 
 
