@@ -171,3 +171,5 @@ def test_an_annotation_past_the_edge_or_into_a_neighbour_is_found():
     problems = []
     render(fig, problems=problems)
     assert problems and layout_problems(fig, _drawn(fig)) == []
+    # the fixed spacing is released, or constrained layout would keep it as a minimum gap
+    assert left.get_subplotspec().get_gridspec().wspace is None

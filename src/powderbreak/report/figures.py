@@ -118,6 +118,7 @@ def render(fig, formats=("png",), *, problems: list | None = None) -> dict[str, 
     canvas.draw()
     found = layout_problems(fig, canvas.get_renderer()) if fig.get_layout_engine() is None else []
     if found:
+        _release_margins(fig)
         fig.set_layout_engine("constrained")
         canvas.draw()
         if problems is not None:
@@ -133,6 +134,15 @@ def render(fig, formats=("png",), *, problems: list | None = None) -> dict[str, 
             fig.savefig(buf, format=f, dpi=PNG_DPI, metadata=metadata)
         out[f] = buf.getvalue()
     return out
+
+
+def _release_margins(fig) -> None:
+    """Hand the panels' grids back to a layout engine: the fixed margins and spacings of
+    :func:`new_figure` would otherwise be kept by constrained layout as minimum gaps."""
+    grids = {id(g): g for g in (ax.get_subplotspec().get_topmost_subplotspec().get_gridspec()
+                                for ax in fig.axes if ax.get_subplotspec() is not None)}
+    for grid in grids.values():
+        grid.update(left=None, right=None, bottom=None, top=None, wspace=None, hspace=None)
 
 
 def layout_problems(fig, renderer, tolerance: float = 1.0) -> list[str]:
