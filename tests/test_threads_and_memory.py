@@ -74,3 +74,23 @@ def test_the_command_line_and_run_scene_run_on_small_pages(monkeypatch):
     finally:
         multiarray._set_madvise_hugepage(previous)
     assert seen == [False, False]
+
+
+def test_blas_threads_limits_inside_and_restores_after(monkeypatch):
+    """One BLAS thread inside the block, the library's own count after; the controller is
+    taken once and again only when modules were imported since."""
+    pytest.importorskip("threadpoolctl")
+    from threadpoolctl import threadpool_info
+
+    def blas():
+        return [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
+    before = blas()
+    with _threads.blas_threads(1):
+        assert all(n == 1 for n in blas())
+    assert blas() == before
+    first = _threads._controller()
+    assert _threads._controller() is first
+    import sys
+    import types
+    monkeypatch.setitem(sys.modules, "_a_module_just_imported", types.ModuleType("m"))
+    assert _threads._controller() is not first

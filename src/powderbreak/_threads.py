@@ -17,18 +17,35 @@ import contextlib
 ENABLED = True
 
 
+#: threadpoolctl's view of the loaded libraries, and how many modules were loaded when it
+#: was taken: a fresh ``threadpool_limits`` reads /proc/self/maps every time (1.4 ms in a
+#: process with the finite elements and matplotlib loaded, 16 % of a fit's time in its
+#: population-balance segments), a kept controller limits in microseconds.
+_CONTROLLER: dict = {"modules": -1, "controller": None}
+
+
+def _controller():
+    """A ThreadpoolController, taken again whenever modules were imported since (one of them
+    may have brought its own BLAS); None without threadpoolctl."""
+    import sys
+    if _CONTROLLER["modules"] != len(sys.modules):
+        try:
+            from threadpoolctl import ThreadpoolController
+        except ImportError:                  # a missing optional speed-up, not an error
+            return None
+        _CONTROLLER["controller"] = ThreadpoolController()
+        _CONTROLLER["modules"] = len(sys.modules)
+    return _CONTROLLER["controller"]
+
+
 @contextlib.contextmanager
 def blas_threads(limit: int = 1):
     """Limit the BLAS thread pools (OpenBLAS, MKL, BLIS) to ``limit`` inside the block."""
-    if not ENABLED:
+    controller = _controller() if ENABLED else None
+    if controller is None:
         yield
         return
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:                      # a missing optional speed-up, not an error
-        yield
-        return
-    with threadpool_limits(limits=limit, user_api="blas"):
+    with controller.limit(limits=limit, user_api="blas"):
         yield
 
 
