@@ -1,6 +1,6 @@
-"""Shared fixtures: the tests share one stage cache for the whole session — never the user's —
-so that the finite-element tables (correction, compression) and the line transport of the
-built-in scenes are computed once per session. Cache keys hold everything a result depends on
+"""Shared fixtures: the tests share one stage cache for the whole session, across the test
+workers, never the user's, so that the finite-element tables (correction, compression) and
+the line transport of the built-in scenes are computed once per session. Cache keys hold everything a result depends on
 (inputs and the package's code), so sharing cannot make a result stale; tests about the cache
 itself give their own folders."""
 
@@ -8,8 +8,14 @@ import pytest
 
 
 @pytest.fixture(scope="session")
-def _session_cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("cache")
+def _session_cache(tmp_path_factory, worker_id):
+    """One cache for the session, shared by the test workers (pytest-xdist): a stage result,
+    a table or a fitted campaign's trials computed by one worker is read by the other."""
+    if worker_id == "master":
+        return tmp_path_factory.mktemp("cache")
+    shared = tmp_path_factory.getbasetemp().parent / "shared-cache"
+    shared.mkdir(exist_ok=True)
+    return shared
 
 
 @pytest.fixture(autouse=True)

@@ -20,9 +20,10 @@ TRUTH = {"vp_f_mat": 10.0, "critical_energy_scale": 1.0}
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    """One stage cache for the module: the trials' transport is computed once."""
-    return tmp_path_factory.mktemp("fit-cache")
+def cache(_session_cache):
+    """The session's stage cache: the trials' transport is computed once, by whichever test
+    worker comes first."""
+    return _session_cache
 
 
 @pytest.fixture(scope="module")

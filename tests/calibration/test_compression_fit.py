@@ -17,8 +17,10 @@ E, T, NU = 1e7, 0.3, 0.3
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("compression-cache")
+def cache(_session_cache):
+    """The session's stage cache: the compression table is computed once, by whichever test
+    worker comes first."""
+    return _session_cache
 
 
 @pytest.fixture(scope="module")
