@@ -173,3 +173,16 @@ def test_an_annotation_past_the_edge_or_into_a_neighbour_is_found():
     assert problems and layout_problems(fig, _drawn(fig)) == []
     # the fixed spacing is released, or constrained layout would keep it as a minimum gap
     assert left.get_subplotspec().get_gridspec().wspace is None
+
+
+def test_linear_tick_labels_are_plain_text_and_a_multiplier_stays_mathtext():
+    """Plain labels spare mathtext a parse per label; an axis of 1e-7 values still reads its
+    power of ten as ×10⁻⁷."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    fig, ax = new_figure()
+    ax.plot([0, 1, 2], [1e-7, 2e-7, 3e-7])
+    tidy(ax)
+    FigureCanvasAgg(fig).draw()
+    labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+    assert labels and not any("$" in lab for lab in labels), labels
+    assert "10^{−7}" in ax.yaxis.get_offset_text().get_text()

@@ -72,7 +72,7 @@ def tidy(*axes) -> None:
         for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
             if scale == "linear":
                 if type(axis.get_major_formatter()) is ScalarFormatter:
-                    axis.set_major_formatter(ScalarFormatter(useOffset=False, useMathText=True))
+                    axis.set_major_formatter(_plain_ticks(useOffset=False, useMathText=True))
             elif scale == "log":
                 lo, hi = sorted(ax.get_xlim() if axis is ax.xaxis else ax.get_ylim())
                 if lo > 0 and hi / lo < 100:
@@ -82,6 +82,23 @@ def tidy(*axes) -> None:
                     axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
                 # the minor labels matplotlib adds on short spans collide: none
                 axis.set_minor_formatter(NullFormatter())
+
+
+def _plain_ticks(**kw):
+    """A :class:`~matplotlib.ticker.ScalarFormatter` whose tick labels are plain text and
+    whose ×10ⁿ multiplier (when an axis needs one) is mathtext: mathtext parses and lays out
+    every label it is given, an eighth of the default scene's figure time for labels like
+    "0.5" (3.8 → 3.3 s)."""
+    from matplotlib.ticker import ScalarFormatter
+    mathtext = "$\\mathdefault{"
+
+    class PlainTicks(ScalarFormatter):
+        def _set_format(self):
+            super()._set_format()
+            fmt = getattr(self, "_format", None)    # matplotlib's private format string
+            if isinstance(fmt, str) and fmt.startswith(mathtext) and fmt.endswith("}$"):
+                self._format = fmt[len(mathtext):-2]
+    return PlainTicks(**kw)
 
 
 def _round_log_ticks(lo: float, hi: float, most: int = 5) -> list:
