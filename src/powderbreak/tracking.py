@@ -483,18 +483,14 @@ class BendImpacts:
 
 # --- the integrator ---------------------------------------------------------------------------------
 
-def _phi1(z):
-    """(1 − e^{−z})/z, stable at small z."""
-    small = np.abs(z) < 1e-6
-    zs = np.where(small, 1.0, z)
-    return np.where(small, 1.0 - 0.5 * z + z * z / 6.0, -np.expm1(-zs) / zs)
-
-
-def _phi2(z):
-    """(z − 1 + e^{−z})/z² = (1 − φ1(z))/z, stable at small z (→ ½)."""
-    small = np.abs(z) < 1e-3
-    zs = np.where(small, 1.0, z)
-    return np.where(small, 0.5 - z / 6.0 + z * z / 24.0, (zs + np.expm1(-zs)) / (zs * zs))
+def _phi12(z):
+    """φ1(z) = (1 − e^{−z})/z and φ2(z) = (z − 1 + e^{−z})/z² = (1 − φ1(z))/z, stable at
+    small z (series below |z| = 1e-6 and 1e-3, φ2 → ½), from one expm1."""
+    zs = np.where(np.abs(z) < 1e-6, 1.0, z)
+    em1 = np.expm1(-zs)
+    p1 = np.where(np.abs(z) < 1e-6, 1.0 - 0.5 * z + z * z / 6.0, -em1 / zs)
+    p2 = np.where(np.abs(z) < 1e-3, 0.5 - z / 6.0 + z * z / 24.0, (zs + em1) / (zs * zs))
+    return p1, p2
 
 
 def _etd_state(x0, v0, u0, c, lam, t):
@@ -502,7 +498,7 @@ def _etd_state(x0, v0, u0, c, lam, t):
     written with φ1, φ2 so that λ → 0 (no drag) and λt → ∞ (stiff) are both exact."""
     t = t[:, None]
     z = lam[:, None] * t
-    p1, p2 = _phi1(z), _phi2(z)
+    p1, p2 = _phi12(z)
     v = v0 + (u0 - v0) * z * p1 + c * t * (1.0 - p1)
     x = x0 + v0 * t * p1 + u0 * t * (1.0 - p1) + c * t * t * (0.5 - p2)
     return x, v
