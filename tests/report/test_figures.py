@@ -152,6 +152,8 @@ def test_new_figure_refuses_what_it_cannot_lay_out():
         new_figure(colorbar="left")
     with pytest.raises(ValueError, match="no room inside the margins"):
         new_figure(width=0.9)
+    with pytest.raises(ValueError, match="'bottm' is not one of left, bottom, top, right"):
+        new_figure(margins={"bottm": 1.1})
 
 
 def test_an_annotation_past_the_edge_or_into_a_neighbour_is_found():

@@ -44,6 +44,9 @@ def new_figure(ncols: int = 1, width: float = 5.5, height: float = 3.8, nrows: i
     from matplotlib.figure import Figure
     if colorbar not in (None, "each", "shared"):
         raise ValueError(f"colorbar = {colorbar!r}: use None, 'each' or 'shared'")
+    unknown = sorted(set(margins or {}) - set(MARGINS))
+    if unknown:
+        raise ValueError(f"margins: {unknown[0]!r} is not one of {', '.join(MARGINS)}")
     m = {**MARGINS, **(margins or {})}
     side = SIDE_AXIS if (colorbar or right_axis) else 0.0
     between_cols = m["left"] + m["right"] + (side if colorbar == "each" else 0.0)
