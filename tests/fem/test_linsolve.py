@@ -57,7 +57,7 @@ def test_any_elimination_order_gives_the_same_block():
     keyed = condensed_inverse(a, dofs, keys=rng.permutation(a.shape[0]).astype(float))
     assert keyed.method == "schur"
     assert np.abs(keyed.block - reference).max() <= 1e-12 * np.abs(reference).max()
-    with pytest.raises(ValueError, match="one number per unknown"):
+    with pytest.raises(ValueError, match="one finite number per unknown"):
         condensed_inverse(a, dofs, keys=np.zeros(5))
 
 
@@ -101,3 +101,15 @@ def test_a_keyed_factor_solves_as_the_minimum_degree_one():
     x = plain(b)
     assert np.abs(keyed(b) - x).max() <= 1e-9 * np.abs(x).max()
     assert np.abs(keyed(b[:, 0]) - x[:, 0]).max() <= 1e-9 * np.abs(x).max()
+
+
+def test_keys_that_do_not_order_every_unknown_are_refused():
+    """Too few keys, or a basis with dofs inside the elements, would leave unknowns out of the
+    order (a factor of a sub-block, garbage in the rest): refused."""
+    from skfem import Basis, ElementTriMini, MeshTri
+
+    from powderbreak.fem.linsolve import factorize, vertex_elimination_keys
+    with pytest.raises(ValueError, match="one finite number per unknown"):
+        factorize(2.0 * sp.eye(5), keys=np.arange(4.0))
+    with pytest.raises(ValueError, match="orders P1 and P2 Lagrange bases; ElementTri"):
+        vertex_elimination_keys(Basis(MeshTri().refined(2), ElementTriMini()))

@@ -2,6 +2,8 @@
 ≥ 150 dpi, SVG and PDF on request, and tick labels that read well."""
 
 import struct
+
+import numpy as np
 import subprocess
 import sys
 import textwrap
@@ -188,3 +190,27 @@ def test_linear_tick_labels_are_plain_text_and_a_multiplier_stays_mathtext():
     labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
     assert labels and not any("$" in lab for lab in labels), labels
     assert "10^{−7}" in ax.yaxis.get_offset_text().get_text()
+
+
+@pytest.mark.parametrize("ncols", [1, 2])
+def test_a_panel_colorbar_figure_that_does_not_fit_still_renders_whole(ncols):
+    """Constrained layout cannot place a colorbar made beside one panel of the fixed grid;
+    render then keeps the grid and grows the image to hold the long labels (nothing is cut
+    off in the PNG it writes)."""
+    import io
+
+    from matplotlib.image import imread
+    from matplotlib.ticker import FuncFormatter
+    fig, axes = new_figure(ncols=ncols, width=4.0, colorbar="each")
+    for ax in np.atleast_1d(axes):
+        fig.colorbar(_image(ax), ax=ax, label="C / C(solid)")
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.6f} (a long label)"))
+    problems = []
+    png = render(fig, problems=problems)["png"]
+    assert problems[-1] == "constrained layout failed: the image grew to hold the text"
+    height, width = imread(io.BytesIO(png)).shape[:2]
+    box = fig.get_tightbbox(_drawn(fig))            # inches; the labels start left of 0
+    assert box.x0 < 0
+    # the image is the box of every text, with the 0.05 inch pad on each side
+    assert abs(width - (box.width + 0.1) * PNG_DPI) <= 2
+    assert abs(height - (box.height + 0.1) * PNG_DPI) <= 2

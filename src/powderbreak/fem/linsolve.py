@@ -29,7 +29,11 @@ def superlu(matrix, keys=None) -> Callable[[np.ndarray], np.ndarray]:
     a = sp.csc_matrix(matrix)
     if keys is None:
         return splu(a, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True}).solve
-    order = np.argsort(np.asarray(keys, float), kind="stable")
+    keys = np.asarray(keys, float)
+    if keys.shape != (a.shape[0],) or not np.all(np.isfinite(keys)):
+        raise ValueError(f"keys must give one finite number per unknown ({a.shape[0]}), got "
+                         f"shape {keys.shape}")
+    order = np.argsort(keys, kind="stable")
     lu = splu(a[order][:, order], permc_spec="NATURAL", diag_pivot_thresh=0.0,
               options={"SymmetricMode": True})
 
@@ -42,17 +46,15 @@ def superlu(matrix, keys=None) -> Callable[[np.ndarray], np.ndarray]:
 
 
 @FACTORIZERS.register("cholmod")
-def cholmod(matrix, keys=None):
-    """Sparse Cholesky from scikit-sparse (optional dependency; its own ordering, ``keys``
-    unused)."""
+def cholmod(matrix):
+    """Sparse Cholesky from scikit-sparse (optional dependency; its own ordering)."""
     from sksparse.cholmod import cholesky
     return cholesky(sp.csc_matrix(matrix))
 
 
 @FACTORIZERS.register("pardiso")
-def pardiso(matrix, keys=None):
-    """Intel PARDISO through pypardiso (optional dependency; its own ordering, ``keys``
-    unused)."""
+def pardiso(matrix):
+    """Intel PARDISO through pypardiso (optional dependency; its own ordering)."""
     import pypardiso
     solver = pypardiso.PyPardisoSolver(mtype=2)   # real symmetric positive definite
     # PARDISO's symmetric types read the upper triangle only (and crash on a full matrix).
@@ -99,8 +101,9 @@ def condensed_inverse(matrix, dofs, keys=None) -> CondensedInverse:
         raise ValueError("dofs must be distinct and leave other unknowns")
     if keys is not None:
         keys = np.asarray(keys, float)
-        if keys.shape != (n,):
-            raise ValueError(f"keys must give one number per unknown ({n}), got {keys.shape}")
+        if keys.shape != (n,) or not np.all(np.isfinite(keys)):
+            raise ValueError(f"keys must give one finite number per unknown ({n}), got "
+                             f"shape {keys.shape}")
         first = others[np.argsort(keys[others], kind="stable")]
     else:
         ordering = splu(a[others][:, others], permc_spec="MMD_AT_PLUS_A",
@@ -167,7 +170,7 @@ def vertex_elimination_keys(basis) -> np.ndarray:
     # a diagonally dominant matrix on the graph: the order depends on its pattern only
     graph = (graph + graph.T + 10.0 * sp.eye(vertices)).tocsc()
     place = splu(graph, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True}).perm_c
-    keys = np.empty(basis.N)
+    keys = np.full(basis.N, np.nan)
     components = basis.nodal_dofs.shape[0]
     for c in range(components):
         keys[basis.nodal_dofs[c]] = place + c / (2.0 * components)
@@ -176,6 +179,9 @@ def vertex_elimination_keys(basis) -> np.ndarray:
         earlier = np.minimum(place[edges[0]], place[edges[1]])
         for c in range(components):
             keys[facet_dofs[c]] = earlier + 0.5 + c / (2.0 * components) / 2.0
+    if not np.all(np.isfinite(keys)):
+        raise ValueError(f"vertex_elimination_keys orders P1 and P2 Lagrange bases; "
+                         f"{type(basis.elem).__name__} has dofs on neither vertices nor edges")
     return keys
 
 
@@ -193,6 +199,10 @@ def available_solvers() -> tuple[str, ...]:
 
 def factorize(matrix, solver: str = "auto", keys=None):
     """(b ↦ A⁻¹b, backend name) for the SPD matrix A; ``solver="auto"`` takes SuperLU;
-    ``keys`` an elimination order for SuperLU (see :func:`superlu`)."""
+    ``keys`` an elimination order for SuperLU (see :func:`superlu`; the other backends,
+    and any registered later with the one-argument signature, order the unknowns
+    themselves)."""
     name = "superlu" if solver == "auto" else solver
-    return FACTORIZERS[name](matrix, keys=keys), name
+    if name == "superlu" and keys is not None:
+        return FACTORIZERS[name](matrix, keys=keys), name
+    return FACTORIZERS[name](matrix), name      # the others order the unknowns themselves

@@ -303,7 +303,9 @@ def _figure_task(stage, result, ctx, key, formats, compute=True):
             return None
         from ..report.figures import render
         figures = []
-        for spec in stage.figures(result, ctx):
+        with using_cache(ctx.cache_dir, enabled=ctx.use_cache):    # a figure's meshes, too
+            specs = stage.figures(result, ctx)
+        for spec in specs:
             problems = []
             files = render(spec.figure, formats, problems=problems)
             figures.append(RenderedFigure(spec.name, spec.caption, files, tuple(problems)))

@@ -125,8 +125,10 @@ def render(fig, formats=("png",), *, problems: list | None = None) -> dict[str, 
     The figure is drawn once at :data:`PNG_DPI`, and the PNG is that drawing. Should any text
     then be cut off at the figure's edge or overlap another panel (:func:`layout_problems`:
     long tick labels in a fixed layout), the figure is laid out again by constrained layout
-    and redrawn; what forced it is appended to ``problems`` when a list is given (a figure
-    that needs it deserves more room in :func:`new_figure`)."""
+    and redrawn (where constrained layout cannot place the grid, the fixed layout stays and
+    the image grows to a tight bounding box instead); what forced it is appended to
+    ``problems`` when a list is given (a figure that needs it deserves more room in
+    :func:`new_figure`)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.image import imsave
     unknown = [f for f in formats if f not in FORMATS]
@@ -137,32 +139,49 @@ def render(fig, formats=("png",), *, problems: list | None = None) -> dict[str, 
     fig.set_dpi(PNG_DPI)
     canvas.draw()
     found = layout_problems(fig, canvas.get_renderer()) if fig.get_layout_engine() is None else []
+    grow = None                     # a tight bounding box: the canvas grows to hold the text
     if found:
-        _release_margins(fig)
-        fig.set_layout_engine("constrained")
-        canvas.draw()
         if problems is not None:
             problems.extend(found)
+        released = _release_margins(fig)
+        fig.set_layout_engine("constrained")
+        try:
+            canvas.draw()
+        except (ZeroDivisionError, ValueError, FloatingPointError):
+            # constrained layout cannot place some grids (a colorbar made beside one panel
+            # of the fixed grid has zero-height rows): keep the fixed grid, and let the
+            # image grow to hold every text instead
+            fig.set_layout_engine("none")
+            for grid, values in released:
+                grid.update(**values)
+            canvas.draw()
+            grow = {"bbox_inches": "tight", "pad_inches": 0.05}
+            if problems is not None:
+                problems.append("constrained layout failed: the image grew to hold the text")
     out = {}
     for f in formats:
         buf = io.BytesIO()
-        if f == "png":
+        if f == "png" and grow is None:
             # the drawing above, as savefig would write it (savefig would draw it again)
             imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=PNG_DPI)
         else:
-            metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}[f]
-            fig.savefig(buf, format=f, dpi=PNG_DPI, metadata=metadata)
+            metadata = {"png": None, "svg": {"Date": None}, "pdf": {"CreationDate": None}}[f]
+            fig.savefig(buf, format=f, dpi=PNG_DPI, metadata=metadata, **(grow or {}))
         out[f] = buf.getvalue()
     return out
 
 
-def _release_margins(fig) -> None:
+def _release_margins(fig) -> list:
     """Hand the panels' grids back to a layout engine: the fixed margins and spacings of
-    :func:`new_figure` would otherwise be kept by constrained layout as minimum gaps."""
+    :func:`new_figure` would otherwise be kept by constrained layout as minimum gaps.
+    Returns (grid, its former values) to restore them."""
     grids = {id(g): g for g in (ax.get_subplotspec().get_topmost_subplotspec().get_gridspec()
                                 for ax in fig.axes if ax.get_subplotspec() is not None)}
+    keys = ("left", "right", "bottom", "top", "wspace", "hspace")
+    released = [(grid, {k: getattr(grid, k) for k in keys}) for grid in grids.values()]
     for grid in grids.values():
-        grid.update(left=None, right=None, bottom=None, top=None, wspace=None, hspace=None)
+        grid.update(**dict.fromkeys(keys))
+    return released
 
 
 def layout_problems(fig, renderer, tolerance: float = 1.0) -> list[str]:
