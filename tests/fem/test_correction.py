@@ -1,6 +1,7 @@
 """The correction table's reading of where a hollow wall departs from the solid sphere."""
 
 import numpy as np
+import pytest
 
 from powderbreak.fem.correction import CorrectionTable
 
@@ -19,3 +20,15 @@ def test_deviation_limit_is_the_first_strength_beyond_the_tolerance():
     assert np.isnan(t.deviation_limit(1.0))                    # the solid against itself
     # a criterion not reached (nan) is not a departure
     assert _table([np.nan, 0.9, 1.0]).deviation_limit(0.1) == 1e-3
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_a_table_curve_keeps_its_meshes_in_the_caller_s_cache(tmp_path, enabled):
+    """A load curve is handed its caller's run cache, so a worker that does not inherit it
+    (spawn, forkserver) still stores its meshes there, or nowhere without a cache."""
+    from powderbreak.fem import correction, meshes
+    meshes._MESHES.clear()
+    folder = tmp_path / "run"
+    correction._curve((0.311, 1.0, (3e-3,), 0.3, 1, False, (folder, enabled)))
+    stored = list(folder.glob("sphere-mesh-*.pkl")) if folder.exists() else []
+    assert len(stored) == (1 if enabled else 0)

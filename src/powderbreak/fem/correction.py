@@ -165,8 +165,15 @@ def _ladder(strengths, a_star):
 
 
 def _curve(args):
-    """One load curve of the table (module-level, so that worker processes can run it)."""
-    t, q, strengths, poisson, order, fields = args
+    """One load curve of the table (module-level, so that worker processes can run it). An
+    optional seventh item, (directory, enabled), is the caller's run cache
+    (:func:`~powderbreak.cache.run_cache`), for workers that do not inherit it (spawn and
+    forkserver start their processes afresh)."""
+    t, q, strengths, poisson, order, fields, *cache = args
+    if cache:
+        from ..cache import using_cache
+        with using_cache(*cache[0]):
+            return _curve((t, q, strengths, poisson, order, fields))
     a_star = 1.0 / (1.0 + q)
     ac, z = _ladder(strengths, a_star)
     radii = tuple(np.geomspace(0.6 * ac.min(), 2.0 * ac.max(), 6))
@@ -230,7 +237,10 @@ def _build_table(poisson, walls, strengths, criteria, order, progress, radius_ra
     fields = any(c != "pressure" for c in criteria)
     values = {c: np.full((len(walls), len(radius_ratios), len(strengths)), np.nan) for c in criteria}
     cases = [(i, t, j, q) for i, t in enumerate(walls) for j, q in enumerate(radius_ratios)]
-    jobs = [(t, q, tuple(strengths), poisson, order, fields) for _, t, _, q in cases]
+    from ..cache import run_cache
+    here = run_cache()
+    jobs = [(t, q, tuple(strengths), poisson, order, fields, (here.directory, here.enabled))
+            for _, t, _, q in cases]
     if workers > 1:
         with ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_setup) as pool:
             curves_list = list(progress(pool.map(_curve, jobs), total=len(jobs),
