@@ -29,11 +29,21 @@ def superlu(matrix, keys=None) -> Callable[[np.ndarray], np.ndarray]:
     a = sp.csc_matrix(matrix)
     if keys is None:
         return splu(a, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True}).solve
+    return _ordered_factor(a, np.argsort(_checked_keys(keys, a.shape[0]), kind="stable"))[1]
+
+
+def _checked_keys(keys, n) -> np.ndarray:
+    """``keys`` as floats, one finite number per unknown, or a ValueError."""
     keys = np.asarray(keys, float)
-    if keys.shape != (a.shape[0],) or not np.all(np.isfinite(keys)):
-        raise ValueError(f"keys must give one finite number per unknown ({a.shape[0]}), got "
+    if keys.shape != (n,) or not np.all(np.isfinite(keys)):
+        raise ValueError(f"keys must give one finite number per unknown ({n}), got "
                          f"shape {keys.shape}")
-    order = np.argsort(keys, kind="stable")
+    return keys
+
+
+def _ordered_factor(a, order):
+    """(SuperLU factor, b ↦ A⁻¹b) of CSC ``a`` eliminated in ``order`` (no ordering step of
+    SuperLU's own, diagonal pivots: A is SPD)."""
     lu = splu(a[order][:, order], permc_spec="NATURAL", diag_pivot_thresh=0.0,
               options={"SymmetricMode": True})
 
@@ -42,7 +52,7 @@ def superlu(matrix, keys=None) -> Callable[[np.ndarray], np.ndarray]:
         x = np.empty_like(b)
         x[order] = lu.solve(np.asfortranarray(b[order]))
         return x
-    return solve
+    return lu, solve
 
 
 @FACTORIZERS.register("cholmod")
@@ -100,25 +110,12 @@ def condensed_inverse(matrix, dofs, keys=None) -> CondensedInverse:
     if m == 0 or len(others) == 0 or len(np.unique(dofs)) != m:
         raise ValueError("dofs must be distinct and leave other unknowns")
     if keys is not None:
-        keys = np.asarray(keys, float)
-        if keys.shape != (n,) or not np.all(np.isfinite(keys)):
-            raise ValueError(f"keys must give one finite number per unknown ({n}), got "
-                             f"shape {keys.shape}")
-        first = others[np.argsort(keys[others], kind="stable")]
+        first = others[np.argsort(_checked_keys(keys, n)[others], kind="stable")]
     else:
         ordering = splu(a[others][:, others], permc_spec="MMD_AT_PLUS_A",
                         options={"SymmetricMode": True}).perm_c
         first = others[np.argsort(ordering)]
-    order = np.concatenate([first, dofs])
-    lu = splu(a[order][:, order], permc_spec="NATURAL", diag_pivot_thresh=0.0,
-              options={"SymmetricMode": True})
-
-    def solve(b):
-        b = np.asarray(b, float)
-        x = np.empty_like(b)
-        x[order] = lu.solve(np.asfortranarray(b[order]))
-        return x
-
+    lu, solve = _ordered_factor(a, np.concatenate([first, dofs]))
     if np.array_equal(lu.perm_r, np.arange(n)) and np.array_equal(lu.perm_c, np.arange(n)):
         schur = _trailing_block(lu.L, m) @ _trailing_block(lu.U, m)
         block = np.linalg.inv(schur)
