@@ -11,7 +11,8 @@ where η_ik assigns the fragments of a parent at x_k to the two neighbouring piv
 their number and their volume are preserved; total volume Σ x_i N_i is then conserved exactly by
 the semi-discrete system and, being a linear invariant, by the time integrator too. The
 selection rate S may depend on the whole distribution (collisions: S_i = Σ_j K_ij I_ij N_j,
-nonlinear), and the line is integrated segment by segment with an implicit adaptive solver.
+nonlinear), and the line is integrated segment by segment with an adaptive linearly implicit
+Rosenbrock–W method whose stages are triangular solves (:func:`integrate`).
 """
 
 from __future__ import annotations
@@ -325,15 +326,136 @@ class LineState:
         return 1.0 - (self.unbroken @ self.pivots) / (self.number @ self.pivots)
 
 
+#: ROS34PW2 (Rang & Angermann, BIT 45 (2005) 761, table 4.3): a Rosenbrock–W method of order 3
+#: for any W (the order conditions do not use the Jacobian), with an embedded order-2 solution,
+#: L-stable and stiffly accurate. In the form (I − hγW) k_i = h f(y + Σ α_ij k_j)
+#: + hW Σ γ_ij k_j, y₁ = y + Σ b_i k_i; the rows are the stages. Its order 3 with a W that is
+#: not the Jacobian is tested (tests/core/test_population.py).
+_ROS_GAMMA = 0.43586652150845900
+_ROS_ALPHA = ((), (0.87173304301691801,), (0.84457060015369423, -0.11299064236484185),
+              (0.0, 0.0, 1.0))
+_ROS_COUPLING = ((), (-0.87173304301691801,), (-0.90338057013044082, 0.054180672388095326),
+                 (0.24212380706095346, -1.2232505839045147, 0.54526025533510214))
+_ROS_B = (0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.43586652150845900)
+_ROS_B_EMBEDDED = (0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295)
+_ROS_ERROR = tuple(b - e for b, e in zip(_ROS_B, _ROS_B_EMBEDDED))
+
+
+def _rosenbrock_step(gain, rate, y, S, f0, h, M, trtrs):
+    """One ROS34PW2 step of y' = G (S(y) ∘ y) with W = G diag(S), S = S(y), f0 = G (S ∘ y).
+
+    ``M`` is an (n, n) C-ordered work array for I − hγW, ``trtrs`` LAPACK's triangular solve.
+    W c and f share one product with G per stage. Returns y₁, the error estimate and the rate
+    at each stage (–, –, 1/s)."""
+    n = len(y)
+    np.multiply(gain, (-h * _ROS_GAMMA) * S, out=M)
+    M.flat[::n + 1] += 1.0
+    MT = M.T        # Fortran order: M k = r is solved as (Mᵀ)ᵀ k = r without a copy
+    ks, rates = [], [S]
+    for alpha, gamma in zip(_ROS_ALPHA, _ROS_COUPLING):
+        if alpha:
+            Y = y + sum(a * k for a, k in zip(alpha, ks) if a)
+            SY = rate(Y)
+            rates.append(SY)
+            r = gain @ (SY * Y + S * sum(g * k for g, k in zip(gamma, ks)))
+        else:
+            r = f0
+        ks.append(trtrs(MT, h * r, lower=1, trans=1)[0])
+    y1 = y + sum(b * k for b, k in zip(_ROS_B, ks))
+    err = sum(e * k for e, k in zip(_ROS_ERROR, ks))
+    return y1, err, rates
+
+
+def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
+    """Integrate y' = G (S(y) ∘ y) over ``duration`` with ROS34PW2, W = G diag(S(y_n)).
+
+    W is the Jacobian at frozen rates: upper triangular (fragments only go to smaller
+    pivots), so each stage costs one triangular solve and no factorisation; a rate that depends
+    on y enters through f only, which a W-method allows at its full order. Returns y at the
+    end, ∫ S dt (the weights b with the stage rates: an explicit order-3 quadrature, since W = 0
+    on that part), the rate evaluations, the last proposed step and the steps taken."""
+    from scipy.linalg import get_lapack_funcs
+    n = len(y)
+    trtrs = get_lapack_funcs("trtrs", (gain,))
+    M = np.empty((n, n))
+    S = rate(y)
+    f0 = gain @ (S * y)
+    integral, t, evaluations, steps = np.zeros(n), 0.0, 1, 0
+    if h is None:   # a hundredth of the time the state takes to change by its own size
+        scale = atol + rtol * np.abs(y)
+        d0, d1 = np.sqrt(np.mean((y / scale) ** 2)), np.sqrt(np.mean((f0 / scale) ** 2))
+        h = duration if 0.01 * d0 >= d1 * duration else 0.01 * d0 / d1
+    h = min(h, duration)
+    while t < duration:
+        if steps >= max_steps:
+            raise RuntimeError(f"{max_steps} steps did not reach the end of the segment "
+                               f"(t = {t:.3g} of {duration:.3g} s); the rate's dependence on N "
+                               "may be stiff: try method='BDF' with a jacobian")
+        step = min(h, duration - t)
+        y1, err, rates = _rosenbrock_step(gain, rate, y, S, f0, step, M, trtrs)
+        evaluations += len(rates) - 1
+        scale = atol + rtol * np.maximum(np.abs(y), np.abs(y1))
+        norm = float(np.sqrt(np.mean((err / scale) ** 2)))
+        # the embedded solution is order 2: its error scales as h³
+        factor = 5.0 if norm == 0 else min(5.0, max(0.2, 0.9 * norm ** (-1.0 / 3.0)))
+        if norm <= 1.0:
+            integral += step * sum(b * r for b, r in zip(_ROS_B, rates))
+            t += step
+            steps += 1
+            y = y1
+            S = rate(y)
+            f0 = gain @ (S * y)
+            evaluations += 1
+            if step == h or factor < 1.0:   # a step cut to the segment end says nothing of h
+                h = step * factor
+        else:
+            h = step * min(factor, 0.9)
+            if h < 1e-14 * duration:
+                raise RuntimeError(f"the step size fell to {h:.3g} s at t = {t:.3g} s; the "
+                                   "rates may be singular")
+    return y, integral, evaluations, h, steps
+
+
+def _segment_scipy(gain, rate, jac, y0, duration, rtol, atol, method):
+    """The same segment with an implicit ``solve_ivp`` method and the Jacobian ``jac``; ∫ S dt
+    by Gauss–Legendre quadrature on the dense output over each step."""
+    def rhs(_, y):
+        return gain @ (rate(y) * y)
+
+    g, w = np.polynomial.legendre.leggauss(4)
+    sol = solve_ivp(rhs, (0.0, duration), y0, method=method, rtol=rtol, atol=atol,
+                    jac=lambda _, y: jac(y), dense_output=True)
+    if sol.status < 0:
+        raise RuntimeError(sol.message)
+    steps = np.asarray(sol.t)
+    mid, half = 0.5 * (steps[1:] + steps[:-1]), 0.5 * np.diff(steps)
+    nodes = (mid[:, None] + half[:, None] * g[None, :]).ravel()
+    weights = (half[:, None] * w[None, :]).ravel()
+    states = sol.sol(nodes)
+    integral = sum(wq * rate(states[:, j]) for j, wq in enumerate(weights))
+    return sol.y[:, -1], integral, sol.nfev
+
+
+#: the time integrators of :func:`integrate`
+METHODS = ("ROS34PW2", "BDF", "Radau", "LSODA")
+
+
 def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, atol=1e-9,
-              method="BDF", jacobian=None) -> LineState:
+              method="ROS34PW2", jacobian=None, max_steps=100_000) -> LineState:
     """Integrate the fixed-pivot breakage equation through ``segments``.
 
-    The implicit solver (BDF by default; LSODA, which switches between Adams and BDF, is
-    faster on mild rates) integrates N alone, its Jacobian n × n and factorised with one BLAS
-    thread; the unbroken part follows from the integrated rate, U(T) = U(0) exp(−∫0^T S dt),
-    the integral by Gauss–Legendre quadrature on the solver's dense output over each of its
-    steps (error below the solver tolerance).
+    The default integrator, ROS34PW2, is a Rosenbrock–W method of order 3 (Rang & Angermann
+    2005), linearly implicit in the fragment transfer at frozen rates, G diag(S): that matrix
+    is upper triangular, so a stage costs one triangular solve, O(n²), and no factorisation.
+    It is exact in its Jacobian when S does not depend on N; a rate that does (collisions) is
+    taken explicitly, which a W-method allows at its full order and which is stable while
+    h ∂S/∂N N stays moderate — true of collision rates, whose dependence on N is far less
+    stiff than the breakage itself. Where it is not, the ``solve_ivp`` methods (BDF, Radau,
+    LSODA) use the full Jacobian from ``jacobian``; they restart at every segment and carry
+    Python overhead per step, about 2.5× the time of ROS34PW2 at the same error here
+    (reports/benchmarks/population.md). The unbroken part follows from the integrated rate,
+    U(T) = U(0) exp(−∫0^T S dt), the integral from the stage rates (ROS34PW2) or by
+    Gauss–Legendre quadrature on the dense output (``solve_ivp``).
 
     Parameters
     ----------
@@ -348,15 +470,18 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
     segments : sequence of (str, float)
         (label, residence time (s)) of each segment, in flow order.
     rtol : float, optional
-        Relative tolerance of the implicit solver (–).
+        Relative tolerance of the local error (–).
     atol : float, optional
         Absolute tolerance on each bin's share of the volume, N_i x_i / Σ_j N_j x_j (–):
         a bin holding less than that is resolved only to that level, so the solver does
         not spend its steps on the number of fragments too small to carry volume.
     method : str, optional
-        An implicit ``solve_ivp`` method, e.g. 'BDF' or 'LSODA'.
+        One of :data:`METHODS`: 'ROS34PW2' (default) or an implicit ``solve_ivp`` method.
     jacobian : callable, optional
-        ``jacobian(segment index, N)`` → (n, n) dS/dN (m³/s), for the nonlinear rate.
+        ``jacobian(segment index, N)`` → (n, n) dS/dN (m³/s), for the nonlinear rate; used by
+        the ``solve_ivp`` methods (ROS34PW2 needs none).
+    max_steps : int, optional
+        Steps allowed per segment (ROS34PW2); more raise an error naming the likely cause.
 
     Returns
     -------
@@ -364,55 +489,54 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
         Number densities (1/m³) after each segment.
     """
     from ._threads import blas_threads
+    from ._validate import check_choice
     x = np.asarray(pivots, float)
     n0 = np.asarray(number0, float)
     if np.any(n0 < 0) or not np.all(np.isfinite(n0)):
         raise ParameterError("number densities must be finite and ≥ 0")
+    check_choice("method", method, METHODS)
+    check_positive("rtol", rtol)
+    check_positive("atol", atol)
     eta = fixed_pivot_matrix(x, fragments)
     gain = eta - np.eye(len(x))
     # nondimensional inside: the state is N x_max over the volume fraction
     unit = max(float(n0 @ x), 1e-300) / x.max()
     states, unbroken, times, labels, t, nfev = [n0], [n0], [0.0], ["inlet"], 0.0, 0
     u = n0.copy()
-    check_positive("atol", atol)
     # in the solver's variable y = N x_max / V, a bin's volume share is y_i x_i / x_max
     atol_y = atol * x.max() / x
-    g, w = np.polynomial.legendre.leggauss(4)
+    h = None        # ROS34PW2 carries its step from segment to segment
     for k, (label, duration) in enumerate(segments):
         check_real(f"segment {label!r} residence time", duration, lower=0.0, lower_open=False)
-        y0 = states[-1] / unit
         S0 = np.asarray(selection(k, states[-1]), float)
         if S0.shape != x.shape or np.any(S0 < 0) or not np.all(np.isfinite(S0)):
             raise ParameterError(f"segment {label!r}: the selection rate must be finite and ≥ 0 "
                                  f"per pivot (got min {np.min(S0):.3g}); a negative rate would "
                                  "create particles and drive number densities negative")
 
-        def rhs(_, y, k=k):
-            N = y * unit
-            return gain @ (selection(k, N) * N) / unit
+        def rate(y, k=k):
+            return np.asarray(selection(k, y * unit), float)
 
-        def jac(_, y, k=k):
+        def jac(y, k=k):
             N = y * unit
-            S = selection(k, N)
             dS = jacobian(k, N) if jacobian is not None else 0.0
-            return gain @ (np.diag(S) + N[:, None] * dS)
+            return gain @ (np.diag(rate(y)) + N[:, None] * dS)
 
         if duration > 0 and np.any(S0 > 0):
-            with blas_threads(1):
-                sol = solve_ivp(rhs, (0.0, duration), y0, method=method, rtol=rtol,
-                                atol=atol_y, jac=jac,
-                                dense_output=True)
-                if sol.status < 0:
-                    raise RuntimeError(f"population balance failed in {label}: {sol.message}")
-                N = sol.y[:, -1] * unit
-                nfev += sol.nfev
-                steps = np.asarray(sol.t)
-                mid, half = 0.5 * (steps[1:] + steps[:-1]), 0.5 * np.diff(steps)
-                nodes = (mid[:, None] + half[:, None] * g[None, :]).ravel()
-                weights = (half[:, None] * w[None, :]).ravel()
-                states_q = sol.sol(nodes) * unit
-                integral = sum(wq * np.asarray(selection(k, states_q[:, j]), float)
-                               for j, wq in enumerate(weights))
+            y0 = states[-1] / unit
+            # matrix-vector products and solves of n ≲ 10³: one BLAS thread is fastest
+            try:
+                with blas_threads(1):
+                    if method == "ROS34PW2":
+                        y, integral, evaluations, h, _ = _segment_rosenbrock(
+                            gain, rate, y0, duration, h, rtol, atol_y, max_steps)
+                    else:
+                        y, integral, evaluations = _segment_scipy(
+                            gain, rate, jac, y0, duration, rtol, atol_y, method)
+            except RuntimeError as exc:
+                raise RuntimeError(f"population balance failed in {label}: {exc}") from exc
+            N = y * unit
+            nfev += evaluations
             U = u * np.exp(-integral)
         else:
             N, U = states[-1], u

@@ -3,7 +3,8 @@ line with 100 bins, and error against run time for the grid size (Ziff–McGrady
 
     python tests/benchmarks/bench_population.py [--repeats 5] [--out reports/benchmarks]
 
-Targets (issue): kernel ≤ 10 ms on 256 bins; 20 bends with 100 bins ≤ 1 s. Medians of
+Targets (issue): kernel ≤ 10 ms on 256 bins; 20 bends with 100 bins ≤ 1 s; 256 bins
+through 20 bends ≤ 0.3 s beside two busy processes (issue 12). Medians of
 ``--repeats`` runs, all variants in one process; writes population.md and population.png.
 """
 
@@ -19,7 +20,7 @@ from powderbreak import population as pb
 from powderbreak import transport as tr
 from powderbreak.errors import StokesRangeWarning
 from powderbreak.parameter_sets import PARAMETER_SETS
-from powderbreak.studies.timing import benchmark_arguments, median_time
+from powderbreak.studies.timing import background_load, benchmark_arguments, median_time
 
 
 def main(argv=None):
@@ -39,19 +40,35 @@ def main(argv=None):
         rows.append((name, t))
     lines += ["## Fracture-rate kernel, 256 bins (pair matrices and breakage integral)", "",
               "| model | ms |", "|---|---|"] + [f"| {n} | {t * 1e3:.2f} |" for n, t in rows]
-    lines_100, _ = _line(100, args.repeats, p)
-    lines_256, t256 = _line(256, args.repeats, p)
+    reference = {}
+    rows = [_line(100, "ROS34PW2", 1e-6, "idle", args.repeats, p, reference)[0]]
+    timings = {}
+    for load in ("idle", "busy"):
+        with background_load(2 if load == "busy" else 0):
+            for method, rtol in (("ROS34PW2", 1e-6), ("ROS34PW2", 1e-4), ("BDF", 1e-6)):
+                row, t = _line(256, method, rtol, load, args.repeats, p, reference)
+                rows.append(row)
+                timings[method, rtol, load] = t
     lines += ["", "## Population balance, 20 bends (and 20 straight runs)", "",
-              "rtol 1e-6 and the default atol (1e-9 of the volume per bin); the error is "
-              "Σ x_i |N_i − N_i,ref| / Σ x_i N_i,ref at the outlet against rtol 1e-11, "
-              "atol 1e-15.", "",
-              "| bins | ms (median) | error | volume drift | right-hand sides | broken fraction |",
-              "|---|---|---|---|---|---|", lines_100, lines_256, "",
-              f"Target (issue 12): 256 bins through 20 bends ≤ 0.3 s under load; measured "
-              f"{t256:.2f} s here (idle); 0.66 s with the former absolute tolerance (10⁻¹² of "
-              "the largest scaled number, which resolved the count of fragments too small to "
-              "carry volume: 2588 right-hand sides); 13.4 s with OpenBLAS's default threads "
-              "(5–25 s). reports/benchmarks/threads.md has the loaded case."]
+              "The default atol (1e-9 of the volume per bin); the error is "
+              "Σ x_i |N_i − N_i,ref| / Σ x_i N_i,ref at the outlet against BDF at rtol 1e-11, "
+              "atol 1e-15; 'busy' beside two busy background processes (one core each). "
+              "Variants one after another in one process, medians of "
+              f"{args.repeats}.", "",
+              "| bins | method | rtol | load | ms (median) | error | volume drift "
+              "| rate evaluations | broken fraction |",
+              "|---|---|---|---|---|---|---|---|---|", *rows, "",
+              "ROS34PW2 (the default since this benchmark's last run) is a Rosenbrock–W method "
+              "whose stages are triangular solves (population.integrate); BDF is scipy's, with "
+              "the full Jacobian factorised by dense LU.", "",
+              f"Target (issue 12): 256 bins through 20 bends ≤ 0.3 s under load. Measured: "
+              f"ROS34PW2 {timings['ROS34PW2', 1e-6, 'busy']:.2f} s busy at rtol 1e-6 (its "
+              "error a tenth of BDF's), "
+              f"{timings['ROS34PW2', 1e-4, 'busy']:.2f} s at rtol 1e-4 (BDF's error at "
+              f"1e-6); BDF {timings['BDF', 1e-6, 'busy']:.2f} s busy, "
+              f"{timings['BDF', 1e-6, 'idle']:.2f} s idle. Before: 0.40 s idle with BDF "
+              "(the previous run of this benchmark); 13.4 s with OpenBLAS's default threads "
+              "(5–25 s), as filed."]
     from powderbreak.studies.convergence import population
     conv = population(max(1, args.repeats // 2))
     lines += ["", "## Error against run time, Ziff–McGrady S = x, n0 = e^-x, t = 1", "",
@@ -77,9 +94,9 @@ def main(argv=None):
     print("\n".join(lines))
 
 
-def _line(n, repeats, p):
-    """The 20-bend line on n bins (Vogel–Peukert, drift relative speeds); a table row and
-    the median time."""
+def _line(n, method, rtol, load, repeats, p, reference):
+    """The 20-bend line on n bins (Vogel–Peukert, drift relative speeds) with ``method`` at
+    ``rtol``: a table row and the median time. ``reference`` keeps the tight solve per n."""
     a = np.geomspace(5e-6, 5e-4, n)
     x = 4 / 3 * np.pi * a**3
     stats = co.collision_statistics(
@@ -92,16 +109,17 @@ def _line(n, repeats, p):
     segs = [item for i in range(20) for item in ((f"straight {i}", 0.25), (f"bend {i}", 0.04))]
     KI = stats.kernel * stats.breakage
 
-    def line(**tolerances):
+    def line(**options):
         return pb.integrate(x, n0, pb.binary_uniform(),
                             lambda k, N: KI @ N if k % 2 else np.zeros_like(N), segs,
                             jacobian=lambda k, N: KI if k % 2 else np.zeros_like(KI),
-                            **tolerances)
-    t, state = median_time(lambda: line(rtol=1e-6), repeats)
-    reference = line(rtol=1e-11, atol=1e-15)
-    # the outlet's volume distribution against a solve 10^5 times tighter
-    error = np.abs(state.number[-1] - reference.number[-1]) @ x / (reference.number[-1] @ x)
-    row = (f"| {n} | {t * 1e3:.0f} | {error:.1e} | "
+                            **options)
+    t, state = median_time(lambda: line(rtol=rtol, method=method), repeats)
+    if n not in reference:      # the outlet against a solve 10^5 times tighter
+        reference[n] = line(rtol=1e-11, atol=1e-15, method="BDF")
+    ref = reference[n].number[-1]
+    error = np.abs(state.number[-1] - ref) @ x / (ref @ x)
+    row = (f"| {n} | {method} | {rtol:.0e} | {load} | {t * 1e3:.0f} | {error:.1e} | "
            f"{abs(state.volume[-1] / state.volume[0] - 1):.1e} | "
            f"{state.nfev} | {state.broken_fraction()[-1]:.3f} |")
     return row, t

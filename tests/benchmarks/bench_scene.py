@@ -11,7 +11,6 @@ Writes scene.md: medians of ``repeats`` runs of ``powderbreak run`` in a fresh p
 from __future__ import annotations
 
 import json
-import multiprocessing
 import statistics
 import subprocess
 import sys
@@ -19,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from powderbreak.studies.timing import benchmark_arguments
+from powderbreak.studies.timing import background_load, benchmark_arguments
 
 #: the landed code's figures (issue 12), idle and with two busy processes, and the targets
 PREVIOUS = {"idle": 21.0, "busy": 45.0}
@@ -28,11 +27,6 @@ TARGETS = {"idle": 12.0, "busy": 20.0}
 #: the keyed contact ordering; its meshes then came from the user's cache even in a cold run)
 BEFORE = {("idle", "2"): 14.6, ("idle", "1"): 19.6, ("busy", "2"): 24.7, ("busy", "1"): 31.4}
 JOBS = ("2", "1")
-
-
-def _spin(stop):
-    while not stop.is_set():
-        sum(range(10000))
 
 
 def _run(tmp: Path, tag: str, cache: Path | None = None, jobs="2") -> tuple[float, dict]:
@@ -53,17 +47,8 @@ def main(argv=None):
         tmp = Path(tmp)
         for i in range(args.repeats):
             for load, jobs in times:
-                stop = multiprocessing.Event()
-                spinners = [multiprocessing.Process(target=_spin, args=(stop,))
-                            for _ in range(2 if load == "busy" else 0)]
-                for p in spinners:
-                    p.start()
-                try:
+                with background_load(2 if load == "busy" else 0):
                     seconds, summary = _run(tmp, f"{load}{jobs}-{i}", jobs=jobs)
-                finally:
-                    stop.set()
-                    for p in spinners:
-                        p.join()
                 times[load, jobs].append(seconds)
                 if (load, jobs) == ("idle", "1"):
                     last = summary

@@ -10,20 +10,13 @@ Variants interleaved A B A B in one process; medians. Writes threads.md.
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
 
 import numpy as np
 
 from powderbreak import _threads
 from powderbreak import population as pb
-from powderbreak.studies.timing import benchmark_arguments
-
-
-def _hog(stop):
-    a = np.random.default_rng(0).uniform(size=(600, 600))
-    while not stop.is_set():
-        a = (a @ a) / 600.0
+from powderbreak.studies.timing import background_load, benchmark_arguments
 
 
 def _table():
@@ -58,25 +51,17 @@ def main(argv=None):
              "threads.", "", "| kernel | load | limited | library default | ratio |",
              "|---|---|---|---|---|"]
     for load in ("idle", "two busy processes"):
-        stop, hogs = mp.Event(), []
-        if load != "idle":
-            hogs = [mp.Process(target=_hog, args=(stop,), daemon=True) for _ in range(2)]
-            for h in hogs:
-                h.start()
-            time.sleep(1.0)
         try:
-            for name, fn in (("correction table (6 curves)", _table),
-                             ("population balance, 256 bins, 20 bends", _population)):
-                on, off = [], []
-                for _ in range(args.repeats):
-                    on.append(_time(fn, True))
-                    off.append(_time(fn, False))
-                a, b = float(np.median(on)), float(np.median(off))
-                lines.append(f"| {name} | {load} | {a:.3g} | {b:.3g} | {b / a:.2f} |")
+            with background_load(0 if load == "idle" else 2, work="matmul"):
+                for name, fn in (("correction table (6 curves)", _table),
+                                 ("population balance, 256 bins, 20 bends", _population)):
+                    on, off = [], []
+                    for _ in range(args.repeats):
+                        on.append(_time(fn, True))
+                        off.append(_time(fn, False))
+                    a, b = float(np.median(on)), float(np.median(off))
+                    lines.append(f"| {name} | {load} | {a:.3g} | {b:.3g} | {b / a:.2f} |")
         finally:
-            stop.set()
-            for h in hogs:
-                h.join()
             _threads.ENABLED = True
     (args.out / "threads.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

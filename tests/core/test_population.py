@@ -116,6 +116,87 @@ def test_mass_conserved_through_twenty_bends():
     assert st.broken_fraction()[-1] > st.broken_fraction()[1] > 0
 
 
+def _w_problem():
+    """y' = G (S(y) ∘ y) on four bins, the rate depending on y: W = G diag(S) is then not the
+    Jacobian, which is what a W-method must tolerate at its full order."""
+    rng = np.random.default_rng(7)
+    gain = np.triu(rng.uniform(0.2, 1.0, (4, 4)), 1) - np.eye(4)
+    K = rng.uniform(0.5, 2.0, (4, 4))
+    return gain, lambda y: K @ y + 0.3
+
+
+def test_rosenbrock_w_step_is_order_three_with_a_w_that_is_not_the_jacobian():
+    """Fixed steps against a DOP853 reference at 1e-13: the global error falls as h³ (order
+    3.0 ± 0.15) and the embedded solution's as h² (order 2.0 ± 0.15), although W omits the
+    rate's dependence on y."""
+    from scipy.integrate import solve_ivp
+    from scipy.linalg import get_lapack_funcs
+    gain, rate = _w_problem()
+    y0, T1 = np.array([0.1, 0.3, 0.4, 1.0]), 1.0
+    ref = solve_ivp(lambda t, y: gain @ (rate(y) * y), (0, T1), y0, method="DOP853",
+                    rtol=1e-13, atol=1e-14).y[:, -1]
+    trtrs = get_lapack_funcs("trtrs", (gain,))
+    errors, embedded = [], []
+    for steps in (10, 20, 40, 80):
+        h, y, ye = T1 / steps, y0.copy(), y0.copy()
+        for _ in range(steps):
+            S = rate(y)
+            y, _, _ = pb._rosenbrock_step(gain, rate, y, S, gain @ (S * y), h,
+                                          np.empty((4, 4)), trtrs)
+            S = rate(ye)
+            y1, err, _ = pb._rosenbrock_step(gain, rate, ye, S, gain @ (S * ye), h,
+                                             np.empty((4, 4)), trtrs)
+            ye = y1 - err                    # the embedded order-2 solution
+        errors.append(np.abs(y - ref).max())
+        embedded.append(np.abs(ye - ref).max())
+    sizes = [10, 20, 40, 80]
+    assert order(errors, sizes) == pytest.approx(3.0, abs=0.15)
+    assert order(embedded, sizes) == pytest.approx(2.0, abs=0.15)
+
+
+def test_rosenbrock_agrees_with_bdf_on_a_collision_driven_line():
+    """An independent solver: 20 bends with a rate S = K N (collisions), both methods at
+    rtol 1e-9 agree to 1e-6 in the outlet's volume distribution and in the unbroken part
+    (BDF's integral of S comes from quadrature on its dense output, ROS34PW2's from its
+    stages), and ROS34PW2 conserves volume to round-off."""
+    rng = np.random.default_rng(5)
+    edges, x = grid(60, 1e-3, 10.0)
+    K = rng.uniform(0, 1, (60, 60)) * x[:, None] ** 1.5
+    segs = [item for i in range(10) for item in ((f"straight {i}", 0.2), (f"bend {i}", 0.3))]
+    n0 = exponential_start(edges)
+
+    def line(method):
+        return pb.integrate(x, n0, pb.diemer_olson(4.0, 2.0),
+                            lambda k, N: K @ N if k % 2 else np.zeros_like(N), segs,
+                            rtol=1e-9, atol=1e-12, method=method,
+                            jacobian=lambda k, N: K if k % 2 else np.zeros_like(K))
+    ros, bdf = line("ROS34PW2"), line("BDF")
+    v = ros.number[-1] @ x
+    assert np.abs(ros.number[-1] - bdf.number[-1]) @ x / v < 1e-6
+    assert np.abs(ros.unbroken[-1] - bdf.unbroken[-1]) @ x / v < 1e-6
+    assert 0.2 < ros.broken_fraction()[-1] < 0.99          # the line really breaks
+    assert np.abs(ros.volume / ros.volume[0] - 1).max() < 1e-13
+
+
+def test_rosenbrock_linear_rate_unbroken_is_exact():
+    """S = x does not depend on N: the survivors of every pivot are e^{−S t} to the
+    tolerance (the stage-rate quadrature of a constant is exact)."""
+    edges, x = grid(40)
+    st = pb.integrate(x, exponential_start(edges), pb.binary_uniform(), lambda k, N: x,
+                      [("a", 0.4), ("b", 0.6)], rtol=1e-8)
+    np.testing.assert_allclose(st.unbroken[-1], st.unbroken[0] * np.exp(-x * 1.0), rtol=1e-12)
+
+
+def test_integrate_refuses_an_unknown_method_and_reports_a_step_limit():
+    edges, x = grid(20)
+    n0 = exponential_start(edges)
+    with pytest.raises(pb.ParameterError, match="method"):
+        pb.integrate(x, n0, pb.binary_uniform(), lambda k, N: x, [("t", 1.0)], method="RK45")
+    with pytest.raises(RuntimeError, match="in t: 3 steps did not reach"):
+        pb.integrate(x, n0, pb.binary_uniform(), lambda k, N: 1e3 * x, [("t", 1.0)],
+                     max_steps=3)
+
+
 @pytest.mark.parametrize("frag, number", [(pb.binary_equal(), 2.0), (pb.binary_uniform(), 2.0),
                                           (pb.diemer_olson(5.0, 2.0), 5.0)])
 def test_fragments_per_event(frag, number):

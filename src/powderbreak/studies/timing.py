@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import statistics
 import time
 from pathlib import Path
@@ -27,3 +28,37 @@ def benchmark_arguments(doc: str, argv=None, repeats=3, out="reports/benchmarks"
     args.out = Path(args.out)
     args.out.mkdir(parents=True, exist_ok=True)
     return args
+
+
+def _spin(stop):
+    while not stop.is_set():
+        sum(range(10000))
+
+
+def _matmul(stop):
+    import numpy as np
+    a = np.random.default_rng(0).uniform(size=(600, 600))
+    while not stop.is_set():
+        a = (a @ a) / 600.0
+
+
+@contextlib.contextmanager
+def background_load(processes=2, work="spin"):
+    """Run ``processes`` busy background processes for the duration of the block: 'spin'
+    (a pure-Python loop, one core each) or 'matmul' (a multithreaded matrix product loop,
+    which competes for BLAS threads too). The load of the benchmarks' "busy" rows."""
+    import multiprocessing
+    target = {"spin": _spin, "matmul": _matmul}[work]
+    stop = multiprocessing.Event()
+    workers = [multiprocessing.Process(target=target, args=(stop,), daemon=True)
+               for _ in range(processes)]
+    for w in workers:
+        w.start()
+    if workers:
+        time.sleep(0.5)         # let them take their cores before the timing starts
+    try:
+        yield
+    finally:
+        stop.set()
+        for w in workers:
+            w.join()
