@@ -192,6 +192,54 @@ def test_linear_tick_labels_are_plain_text_and_a_multiplier_stays_mathtext():
     assert "10^{−7}" in ax.yaxis.get_offset_text().get_text()
 
 
+def test_axis_regions_are_what_matplotlib_measures():
+    """The layout check's axis boxes, read from the drawn ticks, equal matplotlib's own
+    Axis.get_tightbbox to 0.01 px on log, linear (with a ×10ⁿ multiplier), rotated, twin,
+    secondary and colorbar axes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from powderbreak.report.figures import _all_axes, _axis_region
+    fig, axes = new_figure(ncols=3, width=4.0, colorbar="shared")
+    axes[0].loglog(np.geomspace(1e-6, 1e-2, 9), np.geomspace(1, 1e3, 9))
+    axes[0].twinx().plot([1e-6, 1e-2], [3e-7, 9e-7])
+    axes[1].plot([0, 1, 2], [1e-7, 2e-7, 3e-7])
+    axes[1].tick_params(axis="x", labelrotation=45)
+    axes[1].secondary_xaxis("top", functions=(lambda v: 2 * v, lambda v: v / 2))
+    fig.colorbar(_image(axes[2]), ax=list(axes), label="C / C(solid)")
+    tidy(*fig.axes)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    compared = 0
+    for ax in _all_axes(fig):
+        for axis in (ax.xaxis, ax.yaxis):
+            mine, theirs = _axis_region(axis, renderer), axis.get_tightbbox(renderer)
+            if theirs is None or theirs.width == 0:
+                assert mine is None or mine.width == 0
+                continue
+            np.testing.assert_allclose(mine.bounds, theirs.bounds, atol=0.01)
+            compared += 1
+    assert compared >= 8
+
+
+def test_log_tick_labels_are_plain_powers_of_ten():
+    """A long log axis reads 10⁻⁶ … 10⁻² in plain text (superscript digits), not mathtext."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from powderbreak.report.figures import power_of_ten_label
+    fig, ax = new_figure()
+    ax.loglog([1e-6, 1e-2], [1.0, 10.0])
+    tidy(ax)
+    FigureCanvasAgg(fig).draw()
+    lo, hi = ax.get_xlim()
+    labels = [t.get_text() for t in ax.get_xticklabels()
+              if t.get_text() and lo <= t.get_position()[0] <= hi]
+    assert {"10⁻⁶", "10⁻⁴", "10⁻²"} <= set(labels), labels
+    assert not any("$" in lab for lab in labels)
+    assert [power_of_ten_label(v) for v in (1e3, 2.5e-7, 1.0, 0.0, 999.9999999999)] == \
+        ["10³", "2.5×10⁻⁷", "10⁰", "", "10³"]
+
+
 @pytest.mark.parametrize("ncols", [1, 2])
 def test_a_panel_colorbar_figure_that_does_not_fit_still_renders_whole(ncols):
     """Constrained layout cannot place a colorbar made beside one panel of the fixed grid;

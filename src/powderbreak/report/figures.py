@@ -70,7 +70,8 @@ def tidy(*axes) -> None:
     """Readable ticks on every axis: no offset on linear axes (a bulk density reads 415.9, not
     +4.159e2 plus steps of 0.005), and no minor tick labels on log axes (they collide
     when a decade is short)."""
-    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, ScalarFormatter
+    from matplotlib.ticker import (FixedLocator, FuncFormatter, LogFormatterSciNotation,
+                                   NullFormatter, ScalarFormatter)
     for ax in axes:
         for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
             if scale == "linear":
@@ -83,8 +84,26 @@ def tidy(*axes) -> None:
                     # number: label a few round values as plain numbers instead
                     axis.set_major_locator(FixedLocator(_round_log_ticks(lo, hi)))
                     axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+                elif type(axis.get_major_formatter()) is LogFormatterSciNotation:
+                    axis.set_major_formatter(FuncFormatter(power_of_ten_label))
                 # the minor labels matplotlib adds on short spans collide: none
                 axis.set_minor_formatter(NullFormatter())
+
+
+_SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+def power_of_ten_label(value, _position=None) -> str:
+    """A log axis's tick label as plain text: "10⁻⁵", "2×10³" (what matplotlib writes as
+    mathtext, $10^{-5}$; mathtext parses each new label, about 10 ms apiece: 0.7 s of the
+    default scene's figures)."""
+    import math
+    if not value > 0 or not math.isfinite(value):
+        return ""
+    exponent = math.floor(math.log10(value) + 1e-9)
+    mantissa = value / 10.0**exponent
+    power = "10" + str(exponent).translate(_SUPERSCRIPTS)
+    return power if abs(mantissa - 1) < 1e-9 else f"{mantissa:.3g}×{power}"
 
 
 def _plain_ticks(**kw):
@@ -233,7 +252,7 @@ def _text_regions(ax, renderer) -> list:
     and the texts (annotations) of an axes."""
     regions = []
     for what, axis in (("x axis", ax.xaxis), ("y axis", ax.yaxis)):
-        box = axis.get_tightbbox(renderer) if axis.get_visible() else None
+        box = _axis_region(axis, renderer) if axis.get_visible() else None
         if box is not None and box.width > 0:
             regions.append((what, box))
     for title in (ax.title, ax._left_title, ax._right_title):
@@ -246,6 +265,32 @@ def _text_regions(ax, renderer) -> list:
         if text.get_visible() and text.get_text():
             regions.append((f"text {text.get_text()[:20]!r}", text.get_window_extent(renderer)))
     return regions
+
+
+def _axis_region(axis, renderer):
+    """The display box of a drawn axis: its tick labels in view, its label and its offset
+    text. This is what ``Axis.get_tightbbox`` measures, read from the ticks the drawing left
+    set instead of updating them again and measuring every empty minor label (15 ms an
+    axes, half the layout check's time)."""
+    from matplotlib.transforms import Bbox
+    scale = axis.get_transform()
+    lo, hi = sorted(scale.transform(np.asarray(axis.get_view_interval(), float)))
+    slack = 1e-10 * (hi - lo)            # matplotlib's own test of a tick being in view
+    boxes = []
+    for ticks, locations in ((axis.majorTicks, axis.get_majorticklocs()),
+                             (axis.minorTicks, axis.get_minorticklocs())):
+        labels = [(tick, label) for tick in ticks[:len(locations)]
+                  for label in (tick.label1, tick.label2)
+                  if label.get_visible() and label.get_text()]
+        if not labels:
+            continue
+        where = scale.transform(np.array([[tick.get_loc()] for tick, _ in labels], float))
+        boxes += [label.get_window_extent(renderer)
+                  for (_, label), w in zip(labels, where[:, 0]) if lo - slack <= w <= hi + slack]
+    for text in (axis.label, axis.offsetText):
+        if text.get_visible() and text.get_text():
+            boxes.append(text.get_window_extent(renderer))
+    return Bbox.union(boxes) if boxes else None
 
 
 def save(fig, path, formats=("png",)) -> list:
