@@ -126,3 +126,26 @@ def test_boundary_vertices_are_skfem_s_boundary_nodes(wall):
     from powderbreak.fem.meshes import boundary_vertices, build_sphere_section
     mesh = build_sphere_section((0.02, 0.1), wall, elements_per_contact=4).mesh
     assert np.array_equal(boundary_vertices(mesh.t), np.sort(mesh.boundary_nodes()))
+
+
+@pytest.mark.parametrize("sort", [True, False])
+def test_trimesh_facets_are_skfem_s(sort):
+    """The integer-key facets of TriMesh equal MeshTri1's np.unique over index columns,
+    order, element-to-facet map and the unsorted variant included, on a graded section and a
+    scrambled Delaunay mesh; refinement keeps the type."""
+    from scipy.spatial import Delaunay
+    from skfem import MeshTri1
+
+    from powderbreak.fem._trimesh import TriMesh
+    from powderbreak.fem.meshes import build_sphere_section
+    graded = build_sphere_section((0.02, 0.1), 0.05, elements_per_contact=4).mesh
+    assert type(graded) is TriMesh
+    rng = np.random.default_rng(2)
+    p = rng.uniform(size=(2, 300))
+    t = Delaunay(p.T).simplices.T[::-1][:, rng.permutation(len(Delaunay(p.T).simplices))]
+    for mesh in (graded, TriMesh(p, np.ascontiguousarray(t), sort_t=False)):
+        ours = TriMesh.build_entities(mesh.t, mesh.elem.refdom.facets, sort=sort)
+        theirs = MeshTri1.build_entities(mesh.t, mesh.elem.refdom.facets, sort=sort)
+        for a, b in zip(ours, theirs):
+            assert a.dtype == b.dtype and np.array_equal(a, b)
+    assert type(graded.refined()) is TriMesh

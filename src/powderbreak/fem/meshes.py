@@ -107,7 +107,8 @@ def _coarse_points(inner, section, h0):
 
 def _coarse_mesh(inner, section, h0):
     from scipy.spatial import Delaunay
-    from skfem import MeshTri
+
+    from ._trimesh import TriMesh
     p = _coarse_points(inner, section, h0)
     tri = Delaunay(p.T).simplices.T
     c = p[:, tri].mean(axis=1)
@@ -115,7 +116,7 @@ def _coarse_mesh(inner, section, h0):
     e1, e2 = p[:, tri[1]] - p[:, tri[0]], p[:, tri[2]] - p[:, tri[0]]
     area = 0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0])
     keep &= area > 1e-12
-    return MeshTri(p, np.ascontiguousarray(tri[:, keep]))
+    return TriMesh(p, np.ascontiguousarray(tri[:, keep]))
 
 
 def boundary_vertices(t) -> np.ndarray:
@@ -528,7 +529,8 @@ def read_mesh(path: str | Path) -> SphereMesh:
         The tagged section.
     """
     import meshio
-    from skfem import MeshTri
+
+    from ._trimesh import TriMesh
     path = Path(path)
     if not path.is_file():
         raise ParameterError(f"mesh file {str(path)!r} does not exist")
@@ -543,7 +545,7 @@ def read_mesh(path: str | Path) -> SphereMesh:
     if not tri:
         raise ParameterError(f"mesh file {str(path)!r} has no triangles")
     with _quiet_skfem():
-        mesh = MeshTri(np.ascontiguousarray(raw.points[:, :2].T), np.ascontiguousarray(tri[0].T))
+        mesh = TriMesh(np.ascontiguousarray(raw.points[:, :2].T), np.ascontiguousarray(tri[0].T))
     key = {tuple(sorted(f)): i for i, f in enumerate(mesh.facets.T)}
     groups = {}
     tag_name = next((k for k in ("boundary_id", "gmsh:physical") if k in raw.cell_data), None)
