@@ -61,6 +61,26 @@ def test_edge_solution_is_complementary_at_the_nodes(plane_001):
     assert slope[0] == pytest.approx(slope[1], rel=0.05)
 
 
+def test_edge_radius_is_found_once_per_disc_to_its_round_off(plane_001, monkeypatch):
+    """Each disc solved once (the bracket's ends are not solved again for brentq, nor the
+    root after it), and at most 12 per load step: the root is asked to 1e-9 of a_c, just
+    above the flat-punch term's round-off, where tighter only bisected noise (27 solves at
+    1e-10). The coefficient left at the root is round-off against the next one."""
+    seen = []
+    solve_disc = fc.ContactProblem._disc
+
+    def counted(self, a, z):
+        seen.append(a)
+        return solve_disc(self, a, z)
+    monkeypatch.setattr(fc.ContactProblem, "_disc", counted)
+    for z in (0.6e-4, 1e-4, 1.3e-4):
+        seen.clear()
+        st = plane_001.solve(z)
+        assert len(seen) == len(set(seen)) and len(seen) <= 12, seen
+        c = solve_disc(plane_001, st.contact_radius, z)[0]
+        assert abs(c[0]) < 1e-7 * abs(c[1])
+
+
 def load_curve_errors(n, ac=0.01, points=19):
     """Worst |a_c| and |p0| errors against Hertz at the computed force over approaches whose
     contact radius runs from 0.6 to 1.0 of the design radius, on one mesh."""

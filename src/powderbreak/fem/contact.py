@@ -439,11 +439,28 @@ class ContactProblem:
     def _solve_edge(self, z, nodal: ContactState) -> ContactState:
         last = int(np.nonzero(nodal.active_set)[0].max())
         r = self.r
-        lo = r[max(last - 2, 0)] if last >= 2 else 0.5 * r[last + 1]
-        hi = r[min(last + 3, len(r) - 1)]
-        f = lambda a: self._disc(a, z)[0][0]
-        flo, fhi = f(lo), f(hi)
-        for _ in range(20):                 # widen the bracket until the signs differ
+        # the edge lies near the last node in contact: start between it and the first free
+        # one, widen a node at a time, then geometrically, until the signs differ. Each disc
+        # is solved once: brentq asks for the bracket's ends again, and the root is usually
+        # its last evaluation.
+        discs = {}
+
+        def disc(a):
+            if a not in discs:
+                discs[a] = self._disc(a, z)
+            return discs[a]
+        f = lambda a: disc(a)[0][0]
+        i, j = last, min(last + 1, len(r) - 1)
+        flo, fhi = f(r[i]), f(r[j])
+        for _ in range(2):
+            if flo <= 0 and i > 0:
+                i -= 1
+                flo = f(r[i])
+            if fhi >= 0 and j < len(r) - 1:
+                j += 1
+                fhi = f(r[j])
+        lo, hi = r[i], r[j]
+        for _ in range(20):
             if flo > 0 > fhi:
                 break
             if flo <= 0:
@@ -454,8 +471,11 @@ class ContactProblem:
                 fhi = f(hi)
         else:
             return self._fallback(nodal, "no contact radius brackets the flat-punch term's zero")
-        a = brentq(f, lo, hi, xtol=1e-10 * hi, rtol=1e-10)
-        c, B1, B2, area = self._disc(a, z)
+        # to 1e-9 of a: the flat-punch term is round-off below that (its zero moves by
+        # ~6e-10 of a from one evaluation to the next), where bisection only chased noise
+        a = brentq(f, lo, hi, xtol=1e-9 * hi, rtol=1e-9)
+        c, B1, B2, area = disc(a)
+        c = c.copy()
         c[0] = 0.0
         rho = np.linspace(0.0, 1.0, 81)
         pressure = np.sqrt(1 - rho**2) * sum(c[k + 1] * rho ** (2 * k) for k in range(len(c) - 1))
