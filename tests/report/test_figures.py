@@ -222,6 +222,33 @@ def test_axis_regions_are_what_matplotlib_measures():
     assert compared >= 8
 
 
+def _tick_panels():
+    fig, axes = new_figure(ncols=3, width=4.0, colorbar="shared")
+    axes[0].loglog(np.geomspace(1.3e-6, 8e-3, 9), np.geomspace(2, 7e3, 9), "o-")
+    axes[0].twinx().semilogy([1e-6, 1e-2], [3e-7, 9e-4])
+    axes[1].plot([0.1, 1.3, 2.2], [1e-7, 2e-7, 3e-7])
+    axes[1].minorticks_on()
+    axes[2].semilogx([0.02, 0.2], [0.2, 1.0])
+    fig.colorbar(_image(axes[2]), ax=list(axes), label="C / C(solid)")
+    return fig
+
+
+def test_ticks_outside_the_view_are_not_made_and_the_drawing_is_unchanged(monkeypatch):
+    """tidy's locators keep only the ticks in view: the PNG is byte-identical to the one
+    drawn with every location matplotlib's locators give, with fewer tick objects made."""
+    from powderbreak.report import _ticks
+    png = render(_tick_panels())["png"]
+    fig = _tick_panels()
+    render(fig)
+    made = sum(len(a.minorTicks) + len(a.majorTicks) for ax in fig.axes for a in (ax.xaxis, ax.yaxis))
+    monkeypatch.setattr(_ticks.InView, "__call__", lambda self: self.inner())
+    fig_all = _tick_panels()
+    assert render(fig_all)["png"] == png
+    made_all = sum(len(a.minorTicks) + len(a.majorTicks)
+                   for ax in fig_all.axes for a in (ax.xaxis, ax.yaxis))
+    assert made < 0.85 * made_all, (made, made_all)
+
+
 def test_log_tick_labels_are_plain_powers_of_ten():
     """A long log axis reads 10⁻⁶ … 10⁻² in plain text (superscript digits), not mathtext."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg

@@ -72,11 +72,13 @@ def tidy(*axes) -> None:
     when a decade is short)."""
     from matplotlib.ticker import (FixedLocator, FuncFormatter, LogFormatterSciNotation,
                                    NullFormatter, ScalarFormatter)
+
+    from ._ticks import InView, PlainTicks
     for ax in axes:
         for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
             if scale == "linear":
                 if type(axis.get_major_formatter()) is ScalarFormatter:
-                    axis.set_major_formatter(_plain_ticks(useOffset=False, useMathText=True))
+                    axis.set_major_formatter(PlainTicks(useOffset=False, useMathText=True))
             elif scale == "log":
                 lo, hi = sorted(ax.get_xlim() if axis is ax.xaxis else ax.get_ylim())
                 if lo > 0 and hi / lo < 100:
@@ -88,6 +90,10 @@ def tidy(*axes) -> None:
                     axis.set_major_formatter(FuncFormatter(power_of_ten_label))
                 # the minor labels matplotlib adds on short spans collide: none
                 axis.set_minor_formatter(NullFormatter())
+            for locator, setter in ((axis.get_major_locator(), axis.set_major_locator),
+                                    (axis.get_minor_locator(), axis.set_minor_locator)):
+                if not isinstance(locator, InView):
+                    setter(InView(locator))
 
 
 _SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
@@ -104,23 +110,6 @@ def power_of_ten_label(value, _position=None) -> str:
     mantissa = value / 10.0**exponent
     power = "10" + str(exponent).translate(_SUPERSCRIPTS)
     return power if abs(mantissa - 1) < 1e-9 else f"{mantissa:.3g}×{power}"
-
-
-def _plain_ticks(**kw):
-    """A :class:`~matplotlib.ticker.ScalarFormatter` whose tick labels are plain text and
-    whose ×10ⁿ multiplier (when an axis needs one) is mathtext: mathtext parses and lays out
-    every label it is given, an eighth of the default scene's figure time for labels like
-    "0.5" (3.8 → 3.3 s)."""
-    from matplotlib.ticker import ScalarFormatter
-    mathtext = "$\\mathdefault{"
-
-    class PlainTicks(ScalarFormatter):
-        def _set_format(self):
-            super()._set_format()
-            fmt = getattr(self, "_format", None)    # matplotlib's private format string
-            if isinstance(fmt, str) and fmt.startswith(mathtext) and fmt.endswith("}$"):
-                self._format = fmt[len(mathtext):-2]
-    return PlainTicks(**kw)
 
 
 def _round_log_ticks(lo: float, hi: float, most: int = 5) -> list:

@@ -1,0 +1,62 @@
+"""The tick formatter and locator of :func:`powderbreak.report.figures.tidy`. Their own module,
+importing matplotlib, so that :mod:`powderbreak.report.figures` can be imported without it;
+classes at module level, so that a tidied figure can be pickled."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.ticker import Locator, ScalarFormatter
+
+_MATHTEXT = "$\\mathdefault{"
+
+
+class PlainTicks(ScalarFormatter):
+    """A :class:`~matplotlib.ticker.ScalarFormatter` whose tick labels are plain text and
+    whose ×10ⁿ multiplier (when an axis needs one) is mathtext: mathtext parses and lays out
+    every label it is given, an eighth of the default scene's figure time for labels like
+    "0.5" (3.8 → 3.3 s)."""
+
+    def _set_format(self):
+        super()._set_format()
+        fmt = getattr(self, "_format", None)    # matplotlib's private format string
+        if isinstance(fmt, str) and fmt.startswith(_MATHTEXT) and fmt.endswith("}$"):
+            self._format = fmt[len(_MATHTEXT):-2]
+
+
+class InView(Locator):
+    """Another locator's ticks, only those in view. matplotlib makes a tick object (three
+    lines, two texts) for every location before it drops those outside the view, and a log
+    axis's locators reach a decade below the view and two above it: a quarter of the default
+    scene's figure time went into ticks never drawn. The drawing is unchanged (its PNGs are
+    byte-identical)."""
+
+    def __init__(self, inner: Locator):
+        self.inner = inner
+
+    def set_axis(self, axis):
+        super().set_axis(axis)
+        self.inner.set_axis(axis)
+
+    def __call__(self):
+        locations = np.asarray(self.inner(), float)
+        if self.axis is None or locations.size == 0:
+            return locations
+        # matplotlib's own test of a tick being in view, in the scale's coordinates
+        scale = self.axis.get_transform()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lo, hi = sorted(scale.transform(np.asarray(self.axis.get_view_interval(), float)))
+            where = scale.transform(locations)
+        slack = 1e-10 * (hi - lo)
+        return locations[(where >= lo - slack) & (where <= hi + slack)]
+
+    def tick_values(self, vmin, vmax):
+        return self.inner.tick_values(vmin, vmax)
+
+    def nonsingular(self, v0, v1):
+        return self.inner.nonsingular(v0, v1)
+
+    def view_limits(self, vmin, vmax):
+        return self.inner.view_limits(vmin, vmax)
+
+    def set_params(self, **kwargs):
+        self.inner.set_params(**kwargs)
