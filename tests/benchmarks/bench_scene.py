@@ -23,9 +23,10 @@ from powderbreak.studies.timing import background_load, benchmark_arguments
 #: the landed code's figures (issue 12), idle and with two busy processes, and the targets
 PREVIOUS = {"idle": 21.0, "busy": 45.0}
 TARGETS = {"idle": 12.0, "busy": 20.0}
-#: the previous session's figures (--jobs 2, before small pages, fixed figure margins and
-#: the keyed contact ordering; its meshes then came from the user's cache even in a cold run)
-BEFORE = {("idle", "2"): 14.6, ("idle", "1"): 19.6, ("busy", "2"): 24.7, ("busy", "1"): 31.4}
+#: the previous session's figures (this benchmark's last run: before the Rosenbrock–W
+#: population balance, the integer-key mesh facets, the contact edge's once-solved discs and
+#: the figures' plain log labels and in-view ticks)
+BEFORE = {("idle", "2"): 11.7, ("idle", "1"): 16.3, ("busy", "2"): 21.2, ("busy", "1"): 26.7}
 JOBS = ("2", "1")
 
 
@@ -60,8 +61,7 @@ def main(argv=None):
              "interleaved runs, an empty cache each time (cold); 'busy' beside two processes "
              "that spin a core each; `--jobs 2` (the default on two cores) runs the stages that "
              "do not depend on each other side by side, with their figures. Cold is all of "
-             "it, the finite-element meshes too: they are kept in the run's own cache (until "
-             "this session a 'cold' run read them from the user's cache).", "",
+             "it, the finite-element meshes too (they are kept in the run's own cache).", "",
              "| case | median (s) | runs (s) | target (s) | last session (s) "
              "| landed (s) |", "|---|---|---|---|---|---|"]
     for load, jobs in times:
