@@ -28,9 +28,9 @@ HERTZ_TENSION_C = (3 / (1 - 2 * NU)) ** 5          # C of the tension criterion 
 #: the landed code's figures before the edge-resolved contact (2026-12-14 morning)
 PREVIOUS = {"worst_ac_8": 3.38e-2, "solid_c_8": 0.994, "table_cold": 10.3,
             "tension_c_range": (0.64, 1.09)}
-#: the previous session's table (a factor of its own for the compliance's ordering, numpy's
-#: huge pages, every skfem facet built to find the boundary in each refinement pass)
-LAST_SESSION = {"table_one": 7.6, "table_two": 4.7}
+#: the previous session's table (skfem's facets by np.unique over index columns, each
+#: contact-edge disc solved more than once, its root bisected below round-off)
+LAST_SESSION = {"table_one": 6.5, "table_two": 3.5}
 
 
 def hertz_errors(st):
@@ -129,10 +129,10 @@ def main(argv=None):
               f"{statistics.median(times['auto']):.1f} s on two (the default on two cores). "
               f"Cached (read from disk): median {statistics.median(warm) * 1e3:.1f} ms. "
               f"Target ≤ 5 s cold; last session {LAST_SESSION['table_one']} s on one worker and "
-              f"{LAST_SESSION['table_two']} s on two (a factor of its own for the ordering of "
-              "the contact compliance, now keys from the mesh's vertex graph; numpy's huge "
-              "pages, now small ones; every skfem facet built to find the boundary in each "
-              f"refinement pass); landed {PREVIOUS['table_cold']} s (one worker, node-wise "
+              f"{LAST_SESSION['table_two']} s on two (before: the meshes' facets found by "
+              "np.unique over index columns, now by one integer key per facet; every "
+              "contact-edge disc solved twice at the bracket and again at the root, and the "
+              f"root bisected below round-off); landed {PREVIOUS['table_cold']} s (one worker, node-wise "
               "contact, coarser mesh between the design radii).", "",
               "Solid sphere, 8 elements per a_c, over the table's strengths σ_f/E* = 1e-4 … 1e-2 "
               "(a_c/a up to 0.008):", "",
