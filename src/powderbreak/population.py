@@ -373,24 +373,32 @@ def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
     pivots), so each stage costs one triangular solve and no factorisation; a rate that depends
     on y enters through f only, which a W-method allows at its full order. Returns y at the
     end, ∫ S dt (the weights b with the stage rates: an explicit order-3 quadrature, since W = 0
-    on that part), the rate evaluations, the last proposed step and the steps taken."""
+    on that part), the rate evaluations, the last proposed step and the steps taken.
+
+    The step control is cautious on very stiff bins: the embedded order-2 solution is not
+    L-stable (its stability function tends to −0.48 at infinity, the main one's to 0), so
+    its error estimate keeps h S_max moderate. Rates of 10⁸/s on 30 bins take about twice
+    BDF's time, with the same answer; rates whose dependence on N is much stiffer than the
+    breakage itself take many steps, and ``max_steps`` (accepted and rejected) ends them with
+    an error that names BDF."""
     from scipy.linalg import get_lapack_funcs
     n = len(y)
     trtrs = get_lapack_funcs("trtrs", (gain,))
     M = np.empty((n, n))
     S = rate(y)
     f0 = gain @ (S * y)
-    integral, t, evaluations, steps = np.zeros(n), 0.0, 1, 0
+    integral, t, evaluations, steps, attempts = np.zeros(n), 0.0, 1, 0, 0
     if h is None:   # a hundredth of the time the state takes to change by its own size
         scale = atol + rtol * np.abs(y)
         d0, d1 = np.sqrt(np.mean((y / scale) ** 2)), np.sqrt(np.mean((f0 / scale) ** 2))
         h = duration if 0.01 * d0 >= d1 * duration else 0.01 * d0 / d1
     h = min(h, duration)
     while t < duration:
-        if steps >= max_steps:
+        if attempts >= max_steps:
             raise RuntimeError(f"{max_steps} steps did not reach the end of the segment "
                                f"(t = {t:.3g} of {duration:.3g} s); the rate's dependence on N "
                                "may be stiff: try method='BDF' with a jacobian")
+        attempts += 1
         step = min(h, duration - t)
         y1, err, rates = _rosenbrock_step(gain, rate, y, S, f0, step, M, trtrs)
         evaluations += len(rates) - 1
@@ -441,7 +449,7 @@ METHODS = ("ROS34PW2", "BDF", "Radau", "LSODA")
 
 
 def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, atol=1e-9,
-              method="ROS34PW2", jacobian=None, max_steps=100_000) -> LineState:
+              method="ROS34PW2", jacobian=None, max_steps=20_000) -> LineState:
     """Integrate the fixed-pivot breakage equation through ``segments``.
 
     The default integrator, ROS34PW2, is a Rosenbrock–W method of order 3 (Rang & Angermann
@@ -452,8 +460,9 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
     h ∂S/∂N N stays moderate — true of collision rates, whose dependence on N is far less
     stiff than the breakage itself. Where it is not, the ``solve_ivp`` methods (BDF, Radau,
     LSODA) use the full Jacobian from ``jacobian``; they restart at every segment and carry
-    Python overhead per step, about 2.5× the time of ROS34PW2 at the same error here
-    (reports/benchmarks/population.md). The unbroken part follows from the integrated rate,
+    Python overhead per step: BDF takes 3.4× the time of ROS34PW2 at the same error through
+    20 bends on 256 bins, and 1.5× at the same rtol, where ROS34PW2's error is a tenth of
+    BDF's (reports/benchmarks/population.md). The unbroken part follows from the integrated rate,
     U(T) = U(0) exp(−∫0^T S dt), the integral from the stage rates (ROS34PW2) or by
     Gauss–Legendre quadrature on the dense output (``solve_ivp``).
 
@@ -481,7 +490,8 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
         ``jacobian(segment index, N)`` → (n, n) dS/dN (m³/s), for the nonlinear rate; used by
         the ``solve_ivp`` methods (ROS34PW2 needs none).
     max_steps : int, optional
-        Steps allowed per segment (ROS34PW2); more raise an error naming the likely cause.
+        Steps, accepted and rejected, allowed per segment (ROS34PW2); more raise an error
+        naming the likely cause.
 
     Returns
     -------

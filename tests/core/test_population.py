@@ -127,31 +127,35 @@ def _w_problem():
 
 def test_rosenbrock_w_step_is_order_three_with_a_w_that_is_not_the_jacobian():
     """Fixed steps against a DOP853 reference at 1e-13: the global error falls as h³ (order
-    3.0 ± 0.15) and the embedded solution's as h² (order 2.0 ± 0.15), although W omits the
-    rate's dependence on y."""
+    3.0 ± 0.15), the embedded solution's as h² (order 2.0 ± 0.15) and the integrated rate's,
+    h Σ b_i S(Y_i) (the unbroken part), as h³, although W omits the rate's dependence on y."""
     from scipy.integrate import solve_ivp
     from scipy.linalg import get_lapack_funcs
     gain, rate = _w_problem()
     y0, T1 = np.array([0.1, 0.3, 0.4, 1.0]), 1.0
-    ref = solve_ivp(lambda t, y: gain @ (rate(y) * y), (0, T1), y0, method="DOP853",
+    ref = solve_ivp(lambda t, v: np.concatenate([gain @ (rate(v[:4]) * v[:4]), rate(v[:4])]),
+                    (0, T1), np.concatenate([y0, np.zeros(4)]), method="DOP853",
                     rtol=1e-13, atol=1e-14).y[:, -1]
     trtrs = get_lapack_funcs("trtrs", (gain,))
-    errors, embedded = [], []
+    errors, embedded, integrals = [], [], []
     for steps in (10, 20, 40, 80):
-        h, y, ye = T1 / steps, y0.copy(), y0.copy()
+        h, y, ye, q = T1 / steps, y0.copy(), y0.copy(), np.zeros(4)
         for _ in range(steps):
             S = rate(y)
-            y, _, _ = pb._rosenbrock_step(gain, rate, y, S, gain @ (S * y), h,
-                                          np.empty((4, 4)), trtrs)
+            y, _, rates = pb._rosenbrock_step(gain, rate, y, S, gain @ (S * y), h,
+                                              np.empty((4, 4)), trtrs)
+            q += h * sum(b * r for b, r in zip(pb._ROS_B, rates))
             S = rate(ye)
             y1, err, _ = pb._rosenbrock_step(gain, rate, ye, S, gain @ (S * ye), h,
                                              np.empty((4, 4)), trtrs)
             ye = y1 - err                    # the embedded order-2 solution
-        errors.append(np.abs(y - ref).max())
-        embedded.append(np.abs(ye - ref).max())
+        errors.append(np.abs(y - ref[:4]).max())
+        embedded.append(np.abs(ye - ref[:4]).max())
+        integrals.append(np.abs(q - ref[4:]).max())
     sizes = [10, 20, 40, 80]
     assert order(errors, sizes) == pytest.approx(3.0, abs=0.15)
     assert order(embedded, sizes) == pytest.approx(2.0, abs=0.15)
+    assert order(integrals, sizes) == pytest.approx(3.0, abs=0.15)
 
 
 def test_rosenbrock_agrees_with_bdf_on_a_collision_driven_line():
@@ -179,8 +183,9 @@ def test_rosenbrock_agrees_with_bdf_on_a_collision_driven_line():
 
 
 def test_rosenbrock_linear_rate_unbroken_is_exact():
-    """S = x does not depend on N: the survivors of every pivot are e^{−S t} to the
-    tolerance (the stage-rate quadrature of a constant is exact)."""
+    """S = x does not depend on N: the survivors of every pivot are e^{−S t} to round-off
+    (the weights sum to one, so the stage-rate quadrature of a constant is exact; the
+    quadrature's order is tested with fixed steps above)."""
     edges, x = grid(40)
     st = pb.integrate(x, exponential_start(edges), pb.binary_uniform(), lambda k, N: x,
                       [("a", 0.4), ("b", 0.6)], rtol=1e-8)

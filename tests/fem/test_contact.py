@@ -81,6 +81,16 @@ def test_edge_radius_is_found_once_per_disc_to_its_round_off(plane_001, monkeypa
         assert abs(c[0]) < 1e-7 * abs(c[1])
 
 
+@pytest.mark.parametrize("z", [1e-8, 1e-7, 3e-7])
+def test_a_contact_of_a_node_or_two_falls_back_with_a_warning(plane_001, z):
+    """Far below the mesh's design radius the contact covers the pole node or two: the disc
+    search never solves a disc of radius 0 (singular), and the node-wise solution is
+    returned with a warning."""
+    with pytest.warns(ValidityWarning, match="node-wise"):
+        st = plane_001.solve(z)
+    assert st.method == "nodal" and st.force > 0
+
+
 def load_curve_errors(n, ac=0.01, points=19):
     """Worst |a_c| and |p0| errors against Hertz at the computed force over approaches whose
     contact radius runs from 0.6 to 1.0 of the design radius, on one mesh."""

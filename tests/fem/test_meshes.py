@@ -149,3 +149,15 @@ def test_trimesh_facets_are_skfem_s(sort):
         for a, b in zip(ours, theirs):
             assert a.dtype == b.dtype and np.array_equal(a, b)
     assert type(graded.refined()) is TriMesh
+
+
+def test_trimesh_saves_through_skfem(tmp_path):
+    """skfem's own export (Mesh.save, to_meshio) takes the subclass as a triangle mesh."""
+    from skfem import MeshTri1
+
+    from powderbreak.fem.meshes import build_sphere_section
+    mesh = build_sphere_section((0.05,), None, elements_per_contact=2).mesh
+    mesh.save(tmp_path / "section.vtk")
+    back = MeshTri1.load(tmp_path / "section.vtk")
+    np.testing.assert_allclose(back.p, mesh.p)
+    assert np.array_equal(back.t, mesh.t)

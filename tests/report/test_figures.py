@@ -234,19 +234,65 @@ def _tick_panels():
 
 
 def test_ticks_outside_the_view_are_not_made_and_the_drawing_is_unchanged(monkeypatch):
-    """tidy's locators keep only the ticks in view: the PNG is byte-identical to the one
-    drawn with every location matplotlib's locators give, with fewer tick objects made."""
+    """tidy's locators keep only the log axes' ticks in view: the PNG is byte-identical to
+    the one drawn with every location matplotlib's locators give, with fewer tick objects
+    made; linear axes keep all their locations (their label precision depends on them)."""
     from powderbreak.report import _ticks
     png = render(_tick_panels())["png"]
     fig = _tick_panels()
     render(fig)
-    made = sum(len(a.minorTicks) + len(a.majorTicks) for ax in fig.axes for a in (ax.xaxis, ax.yaxis))
+
+    def made(figure):
+        return sum(len(a.minorTicks) + len(a.majorTicks)
+                   for ax in figure.axes for a in (ax.xaxis, ax.yaxis))
+    assert not isinstance(fig.axes[1].yaxis.get_major_locator(), _ticks.InView)
     monkeypatch.setattr(_ticks.InView, "__call__", lambda self: self.inner())
     fig_all = _tick_panels()
     assert render(fig_all)["png"] == png
-    made_all = sum(len(a.minorTicks) + len(a.majorTicks)
-                   for ax in fig_all.axes for a in (ax.xaxis, ax.yaxis))
-    assert made < 0.85 * made_all, (made, made_all)
+    assert made(fig) < 0.85 * made(fig_all), (made(fig), made(fig_all))
+
+
+def test_a_linear_axis_with_one_tick_in_view_keeps_its_labels():
+    """The reviewer's case: one major tick in view of MultipleLocator(0.2) reads "1.0" with
+    the precision matplotlib gives it, and its minor ticks stay."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.ticker import MultipleLocator
+    fig, ax = new_figure()
+    ax.plot([0, 1], [0.95, 1.05])
+    ax.set_ylim(0.93, 1.07)
+    ax.yaxis.set_major_locator(MultipleLocator(0.2))
+    ax.minorticks_on()
+    tidy(ax)
+    FigureCanvasAgg(fig).draw()
+    lo, hi = ax.get_ylim()
+    shown = [t.get_text() for t in ax.get_yticklabels() if lo <= t.get_position()[1] <= hi]
+    assert shown == ["1.0"]
+    assert any(lo <= v <= hi for v in ax.yaxis.get_minorticklocs())
+
+
+def test_log_axes_of_another_base_keep_matplotlib_s_labels():
+    fig, ax = new_figure()
+    ax.plot([1, 1024], [1, 2])
+    ax.set_xscale("log", base=2)
+    tidy(ax)
+    assert type(ax.xaxis.get_major_formatter()).__name__ == "LogFormatterSciNotation"
+
+
+def test_a_tidied_figure_pickles():
+    """Short and long log axes and a linear one: the formatters and locators tidy sets are
+    module-level, so the figure pickles (and comes back drawing the same labels)."""
+    import pickle
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    fig, (short, long, linear) = new_figure(ncols=3)
+    short.loglog([0.02, 0.2], [0.2, 1.0])
+    long.loglog([1e-6, 1e-2], [1.0, 10.0])
+    linear.plot([0, 1], [1e-7, 3e-7])
+    render(fig)
+    back = pickle.loads(pickle.dumps(fig))
+    FigureCanvasAgg(back).draw()
+    assert [t.get_text() for t in back.axes[0].get_xticklabels()] == \
+        [t.get_text() for t in short.get_xticklabels()]
 
 
 def test_log_tick_labels_are_plain_powers_of_ten():

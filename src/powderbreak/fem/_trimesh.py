@@ -5,14 +5,17 @@ leaves skfem unimported until a mesh is built."""
 from __future__ import annotations
 
 import numpy as np
+import skfem.io.meshio as skfem_meshio
 from skfem import MeshTri1
 
 
 class TriMesh(MeshTri1):
     """``MeshTri1`` whose facets (and each element's facets) are found by sorting one
-    integer key per facet, instead of ``np.unique`` over index columns (which sorts the
-    columns as raw bytes). The same facets in the same order, six times faster: building them
-    is the dearest part of each refinement pass. Refinement keeps the type."""
+    integer key per facet, instead of ``np.unique`` over index columns (which compares the
+    columns field by field through a structured view, a generic and slow sort). The same
+    facets in the same order, six times faster: building them is the dearest part of each
+    refinement pass. Refinement keeps the type; skfem's meshio export knows it as a
+    triangle mesh."""
 
     @staticmethod
     def build_entities(t, indices, sort=True):
@@ -20,8 +23,10 @@ class TriMesh(MeshTri1):
             return None, None
         indexing = np.hstack([t[ix] for ix in indices])
         ordered = np.sort(indexing, axis=0)
-        # ascending keys are the columns in lexicographic order, as np.unique(axis=1) has them
         base = int(ordered.max(initial=0)) + 1
+        if base ** ordered.shape[0] >= 2**63:      # the key would overflow int64
+            return MeshTri1.build_entities(t, indices, sort)
+        # ascending keys are the columns in lexicographic order, as np.unique(axis=1) has them
         key = np.zeros(ordered.shape[1], dtype=np.int64)
         for row in ordered:
             key = key * base + row
@@ -30,3 +35,7 @@ class TriMesh(MeshTri1):
         if sort:
             return np.ascontiguousarray(ordered[:, first]), mapping
         return np.ascontiguousarray(indexing[:, first]), mapping
+
+
+# skfem's meshio export looks the mesh type up by exact class
+skfem_meshio.TYPE_MESH_MAPPING.setdefault(TriMesh, skfem_meshio.TYPE_MESH_MAPPING[MeshTri1])

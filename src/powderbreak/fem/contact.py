@@ -436,6 +436,34 @@ class ContactProblem:
         area = weights.sum(axis=1)
         return c, B1, B2, area
 
+    @staticmethod
+    def _edge_root(f, inner, r, i, j):
+        """The zero of the flat-punch coefficient f(a), bracketed from the nodes i (radius
+        ``inner(i)``) and j outwards; None when no bracket is found."""
+        flo, fhi = f(inner(i)), f(r[j])
+        for _ in range(2):
+            if flo <= 0 and i > 0:
+                i -= 1
+                flo = f(inner(i))
+            if fhi >= 0 and j < len(r) - 1:
+                j += 1
+                fhi = f(r[j])
+        lo, hi = inner(i), r[j]
+        for _ in range(20):
+            if flo > 0 > fhi:
+                break
+            if flo <= 0:
+                lo *= 0.8
+                flo = f(lo)
+            if fhi >= 0:
+                hi = min(hi * 1.2, r[-1])
+                fhi = f(hi)
+        else:
+            return None
+        # to 1e-9 of a: the flat-punch term is round-off below that (its zero moves by
+        # ~6e-10 of a from one evaluation to the next), where bisection only chased noise
+        return brentq(f, lo, hi, xtol=1e-9 * hi, rtol=1e-9)
+
     def _solve_edge(self, z, nodal: ContactState) -> ContactState:
         last = int(np.nonzero(nodal.active_set)[0].max())
         r = self.r
@@ -450,30 +478,15 @@ class ContactProblem:
                 discs[a] = self._disc(a, z)
             return discs[a]
         f = lambda a: disc(a)[0][0]
+        # never a disc of radius 0 (the pole node): its system is singular
+        inner = lambda k: r[k] if k > 0 else 0.5 * r[1]
         i, j = last, min(last + 1, len(r) - 1)
-        flo, fhi = f(r[i]), f(r[j])
-        for _ in range(2):
-            if flo <= 0 and i > 0:
-                i -= 1
-                flo = f(r[i])
-            if fhi >= 0 and j < len(r) - 1:
-                j += 1
-                fhi = f(r[j])
-        lo, hi = r[i], r[j]
-        for _ in range(20):
-            if flo > 0 > fhi:
-                break
-            if flo <= 0:
-                lo *= 0.8
-                flo = f(lo)
-            if fhi >= 0:
-                hi = min(hi * 1.2, r[-1])
-                fhi = f(hi)
-        else:
+        try:
+            a = self._edge_root(f, inner, r, i, j)
+        except np.linalg.LinAlgError:
+            return self._fallback(nodal, "the disc system is singular (a contact of a node or two)")
+        if a is None:
             return self._fallback(nodal, "no contact radius brackets the flat-punch term's zero")
-        # to 1e-9 of a: the flat-punch term is round-off below that (its zero moves by
-        # ~6e-10 of a from one evaluation to the next), where bisection only chased noise
-        a = brentq(f, lo, hi, xtol=1e-9 * hi, rtol=1e-9)
         c, B1, B2, area = disc(a)
         c = c.copy()
         c[0] = 0.0

@@ -24,11 +24,13 @@ class PlainTicks(ScalarFormatter):
 
 
 class InView(Locator):
-    """Another locator's ticks, only those in view. matplotlib makes a tick object (three
-    lines, two texts) for every location before it drops those outside the view, and a log
-    axis's locators reach a decade below the view and two above it: a quarter of the default
-    scene's figure time went into ticks never drawn. The drawing is unchanged (its PNGs are
-    byte-identical)."""
+    """Another locator's ticks, only those in view, where at least two are. matplotlib makes
+    a tick object (three lines, two texts) for every location before it drops those outside
+    the view, and a log axis's locators reach a decade below the view and two above it. For
+    log axes, whose labels do not depend on the other locations, the drawing is unchanged
+    (the default scene's PNGs are byte-identical). Not for linear axes: a ScalarFormatter
+    takes its label precision from every location, in view or not, and a minor locator
+    between majors needs two of them."""
 
     def __init__(self, inner: Locator):
         self.inner = inner
@@ -47,7 +49,8 @@ class InView(Locator):
             lo, hi = sorted(scale.transform(np.asarray(self.axis.get_view_interval(), float)))
             where = scale.transform(locations)
         slack = 1e-10 * (hi - lo)
-        return locations[(where >= lo - slack) & (where <= hi + slack)]
+        shown = locations[(where >= lo - slack) & (where <= hi + slack)]
+        return shown if len(shown) >= 2 else locations
 
     def tick_values(self, vmin, vmax):
         return self.inner.tick_values(vmin, vmax)

@@ -85,18 +85,27 @@ def tidy(*axes) -> None:
                     # under two decades the powers of ten alone leave an axis with one or no
                     # number: label a few round values as plain numbers instead
                     axis.set_major_locator(FixedLocator(_round_log_ticks(lo, hi)))
-                    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-                elif type(axis.get_major_formatter()) is LogFormatterSciNotation:
+                    axis.set_major_formatter(FuncFormatter(plain_number))
+                elif (type(axis.get_major_formatter()) is LogFormatterSciNotation
+                      and getattr(axis.get_transform(), "base", None) == 10):
                     axis.set_major_formatter(FuncFormatter(power_of_ten_label))
                 # the minor labels matplotlib adds on short spans collide: none
                 axis.set_minor_formatter(NullFormatter())
-            for locator, setter in ((axis.get_major_locator(), axis.set_major_locator),
-                                    (axis.get_minor_locator(), axis.set_minor_locator)):
-                if not isinstance(locator, InView):
-                    setter(InView(locator))
+                # a log axis's locators reach a decade below the view and two above: only
+                # the ticks in view (their labels do not depend on the others)
+                for locator, setter in ((axis.get_major_locator(), axis.set_major_locator),
+                                        (axis.get_minor_locator(), axis.set_minor_locator)):
+                    if not isinstance(locator, InView):
+                        setter(InView(locator))
 
 
 _SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+def plain_number(value, _position=None) -> str:
+    """A tick label as the shortest plain number, "0.02" (a module-level function, so that
+    a tidied figure pickles)."""
+    return f"{value:g}"
 
 
 def power_of_ten_label(value, _position=None) -> str:
