@@ -373,7 +373,7 @@ def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
     pivots), so each stage costs one triangular solve and no factorisation; a rate that depends
     on y enters through f only, which a W-method allows at its full order. Returns y at the
     end, ∫ S dt (the weights b with the stage rates: an explicit order-3 quadrature, since W = 0
-    on that part), the rate evaluations, the last proposed step and the steps taken.
+    on that part), the rate evaluations and the last proposed step.
 
     The step control is cautious on very stiff bins: the embedded order-2 solution is not
     L-stable (its stability function tends to −0.48 at infinity, the main one's to 0), so
@@ -387,7 +387,7 @@ def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
     M = np.empty((n, n))
     S = rate(y)
     f0 = gain @ (S * y)
-    integral, t, evaluations, steps, attempts = np.zeros(n), 0.0, 1, 0, 0
+    integral, t, evaluations, attempts = np.zeros(n), 0.0, 1, 0
     if h is None:   # a hundredth of the time the state takes to change by its own size
         scale = atol + rtol * np.abs(y)
         d0, d1 = np.sqrt(np.mean((y / scale) ** 2)), np.sqrt(np.mean((f0 / scale) ** 2))
@@ -409,7 +409,6 @@ def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
         if norm <= 1.0:
             integral += step * sum(b * r for b, r in zip(_ROS_B, rates))
             t += step
-            steps += 1
             y = y1
             S = rate(y)
             f0 = gain @ (S * y)
@@ -421,7 +420,7 @@ def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
             if h < 1e-14 * duration:
                 raise RuntimeError(f"the step size fell to {h:.3g} s at t = {t:.3g} s; the "
                                    "rates may be singular")
-    return y, integral, evaluations, h, steps
+    return y, integral, evaluations, h
 
 
 def _segment_scipy(gain, rate, jac, y0, duration, rtol, atol, method):
@@ -538,7 +537,7 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
             try:
                 with blas_threads(1):
                     if method == "ROS34PW2":
-                        y, integral, evaluations, h, _ = _segment_rosenbrock(
+                        y, integral, evaluations, h = _segment_rosenbrock(
                             gain, rate, y0, duration, h, rtol, atol_y, max_steps)
                     else:
                         y, integral, evaluations = _segment_scipy(

@@ -437,18 +437,18 @@ class ContactProblem:
         return c, B1, B2, area
 
     @staticmethod
-    def _edge_root(f, inner, r, i, j):
-        """The zero of the flat-punch coefficient f(a), bracketed from the nodes i (radius
-        ``inner(i)``) and j outwards; None when no bracket is found."""
-        flo, fhi = f(inner(i)), f(r[j])
+    def _edge_root(f, r, i, j):
+        """The zero of the flat-punch coefficient f(a), bracketed from the node radii r[i]
+        inwards and r[j] outwards; None when no bracket is found."""
+        flo, fhi = f(r[i]), f(r[j])
         for _ in range(2):
             if flo <= 0 and i > 0:
                 i -= 1
-                flo = f(inner(i))
+                flo = f(r[i])
             if fhi >= 0 and j < len(r) - 1:
                 j += 1
                 fhi = f(r[j])
-        lo, hi = inner(i), r[j]
+        lo, hi = r[i], r[j]
         for _ in range(20):
             if flo > 0 > fhi:
                 break
@@ -479,10 +479,10 @@ class ContactProblem:
             return discs[a]
         f = lambda a: disc(a)[0][0]
         # never a disc of radius 0 (the pole node): its system is singular
-        inner = lambda k: r[k] if k > 0 else 0.5 * r[1]
-        i, j = last, min(last + 1, len(r) - 1)
+        radii = r.copy()
+        radii[0] = 0.5 * r[1]
         try:
-            a = self._edge_root(f, inner, r, i, j)
+            a = self._edge_root(f, radii, last, min(last + 1, len(r) - 1))
         except np.linalg.LinAlgError:
             return self._fallback(nodal, "the disc system is singular (a contact of a node or two)")
         if a is None:

@@ -23,6 +23,17 @@ class PlainTicks(ScalarFormatter):
             self._format = fmt[len(_MATHTEXT):-2]
 
 
+def in_view(axis, locations) -> np.ndarray:
+    """Which ``locations`` (data coordinates) lie in the axis's view: matplotlib's own test
+    of a tick being in view, in the scale's coordinates with a slack of 1e-10 of the view."""
+    scale = axis.get_transform()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lo, hi = sorted(scale.transform(np.asarray(axis.get_view_interval(), float)))
+        where = scale.transform(np.asarray(locations, float))
+    slack = 1e-10 * (hi - lo)
+    return (where >= lo - slack) & (where <= hi + slack)
+
+
 class InView(Locator):
     """Another locator's ticks, only those in view, where at least two are. matplotlib makes
     a tick object (three lines, two texts) for every location before it drops those outside
@@ -43,13 +54,7 @@ class InView(Locator):
         locations = np.asarray(self.inner(), float)
         if self.axis is None or locations.size == 0:
             return locations
-        # matplotlib's own test of a tick being in view, in the scale's coordinates
-        scale = self.axis.get_transform()
-        with np.errstate(invalid="ignore", divide="ignore"):
-            lo, hi = sorted(scale.transform(np.asarray(self.axis.get_view_interval(), float)))
-            where = scale.transform(locations)
-        slack = 1e-10 * (hi - lo)
-        shown = locations[(where >= lo - slack) & (where <= hi + slack)]
+        shown = locations[in_view(self.axis, locations)]
         return shown if len(shown) >= 2 else locations
 
     def tick_values(self, vmin, vmax):

@@ -271,9 +271,8 @@ def _axis_region(axis, renderer):
     set instead of updating them again and measuring every empty minor label (15 ms an
     axes, half the layout check's time)."""
     from matplotlib.transforms import Bbox
-    scale = axis.get_transform()
-    lo, hi = sorted(scale.transform(np.asarray(axis.get_view_interval(), float)))
-    slack = 1e-10 * (hi - lo)            # matplotlib's own test of a tick being in view
+
+    from ._ticks import in_view
     boxes = []
     for ticks, locations in ((axis.majorTicks, axis.get_majorticklocs()),
                              (axis.minorTicks, axis.get_minorticklocs())):
@@ -282,9 +281,9 @@ def _axis_region(axis, renderer):
                   if label.get_visible() and label.get_text()]
         if not labels:
             continue
-        where = scale.transform(np.array([[tick.get_loc()] for tick, _ in labels], float))
+        shown = in_view(axis, [tick.get_loc() for tick, _ in labels])
         boxes += [label.get_window_extent(renderer)
-                  for (_, label), w in zip(labels, where[:, 0]) if lo - slack <= w <= hi + slack]
+                  for (_, label), keep in zip(labels, shown) if keep]
     for text in (axis.label, axis.offsetText):
         if text.get_visible() and text.get_text():
             boxes.append(text.get_window_extent(renderer))
