@@ -17,6 +17,7 @@ Rosenbrock–W method whose stages are triangular solves (:func:`integrate`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
@@ -339,31 +340,42 @@ _ROS_COUPLING = ((), (-0.87173304301691801,), (-0.90338057013044082, 0.054180672
 _ROS_B = (0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.43586652150845900)
 _ROS_B_EMBEDDED = (0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295)
 _ROS_ERROR = tuple(b - e for b, e in zip(_ROS_B, _ROS_B_EMBEDDED))
+_ROS_B_ROW, _ROS_ERROR_ROW = np.array(_ROS_B), np.array(_ROS_ERROR)
 
 
-def _rosenbrock_step(gain, rate, y, S, f0, h, M, trtrs):
+#: the rates in W are floored here (1/s): a W-method keeps its order for any W, and the floor
+#: keeps 1/(hγS) finite in the column-scaled stage matrix
+_W_FLOOR = 1e-100
+_ROS_ALPHA_ROWS = tuple(np.array(a) for a in _ROS_ALPHA)
+_ROS_COUPLING_ROWS = tuple(np.array(g) for g in _ROS_COUPLING)
+
+
+def _rosenbrock_step(gain, rate, y, S, f0, h, A, trtrs):
     """One ROS34PW2 step of y' = G (S(y) ∘ y) with W = G diag(S), S = S(y), f0 = G (S ∘ y).
 
-    ``M`` is an (n, n) C-ordered work array for I − hγW, ``trtrs`` LAPACK's triangular solve.
-    W c and f share one product with G per stage. Returns y₁, the error estimate and the rate
-    at each stage (–, –, 1/s)."""
+    ``A`` is an (n, n) C-ordered copy of −G, ``trtrs`` LAPACK's triangular solve. The stage
+    matrix is taken column-scaled, I − hγ G diag(S) = (diag(1/(hγS)) − G) diag(hγS), so a step
+    only rewrites A's diagonal (O(n), where forming the matrix is O(n²)) and each stage is
+    k = A⁻¹ r / (γS): one triangular solve, as componentwise backward stable as the unscaled
+    one. W c and f share one product with G per stage. Returns y₁, the error estimate and the
+    rate at each stage, (stages, n) (–, –, 1/s)."""
     n = len(y)
-    np.multiply(gain, (-h * _ROS_GAMMA) * S, out=M)
-    M.flat[::n + 1] += 1.0
-    MT = M.T        # Fortran order: M k = r is solved as (Mᵀ)ᵀ k = r without a copy
-    ks, rates = [], [S]
-    for alpha, gamma in zip(_ROS_ALPHA, _ROS_COUPLING):
-        if alpha:
-            Y = y + sum(a * k for a, k in zip(alpha, ks) if a)
-            SY = rate(Y)
-            rates.append(SY)
-            r = gain @ (SY * Y + S * sum(g * k for g, k in zip(gamma, ks)))
+    s = np.maximum(S, _W_FLOOR)
+    A.flat[::n + 1] = 1.0 / ((h * _ROS_GAMMA) * s) - gain.diagonal()
+    AT = A.T        # Fortran order: A z = r is solved as (Aᵀ)ᵀ z = r without a copy
+    scale = 1.0 / (_ROS_GAMMA * s)
+    K, rates = np.empty((len(_ROS_B), n)), np.empty((len(_ROS_B), n))
+    rates[0] = S
+    for i, (alpha, gamma) in enumerate(zip(_ROS_ALPHA_ROWS, _ROS_COUPLING_ROWS)):
+        if i:
+            Y = y + alpha @ K[:i]
+            rates[i] = SY = rate(Y)
+            r = gain @ (SY * Y + S * (gamma @ K[:i]))
         else:
             r = f0
-        ks.append(trtrs(MT, h * r, lower=1, trans=1)[0])
-    y1 = y + sum(b * k for b, k in zip(_ROS_B, ks))
-    err = sum(e * k for e, k in zip(_ROS_ERROR, ks))
-    return y1, err, rates
+        K[i] = trtrs(AT, r, lower=1, trans=1)[0]
+        K[i] *= scale
+    return y + _ROS_B_ROW @ K, _ROS_ERROR_ROW @ K, rates
 
 
 def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
@@ -384,7 +396,7 @@ def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
     from scipy.linalg import get_lapack_funcs
     n = len(y)
     trtrs = get_lapack_funcs("trtrs", (gain,))
-    M = np.empty((n, n))
+    A = -gain        # the step rewrites its diagonal
     S = rate(y)
     f0 = gain @ (S * y)
     integral, t, evaluations, attempts = np.zeros(n), 0.0, 1, 0
@@ -400,14 +412,15 @@ def _segment_rosenbrock(gain, rate, y, duration, h, rtol, atol, max_steps):
                                "may be stiff: try method='BDF' with a jacobian")
         attempts += 1
         step = min(h, duration - t)
-        y1, err, rates = _rosenbrock_step(gain, rate, y, S, f0, step, M, trtrs)
+        y1, err, rates = _rosenbrock_step(gain, rate, y, S, f0, step, A, trtrs)
         evaluations += len(rates) - 1
         scale = atol + rtol * np.maximum(np.abs(y), np.abs(y1))
-        norm = float(np.sqrt(np.mean((err / scale) ** 2)))
+        q = err / scale
+        norm = math.sqrt(q @ q / n)
         # the embedded solution is order 2: its error scales as h³
         factor = 5.0 if norm == 0 else min(5.0, max(0.2, 0.9 * norm ** (-1.0 / 3.0)))
         if norm <= 1.0:
-            integral += step * sum(b * r for b, r in zip(_ROS_B, rates))
+            integral += step * (_ROS_B_ROW @ rates)
             t += step
             y = y1
             S = rate(y)
@@ -459,8 +472,8 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
     h ∂S/∂N N stays moderate — true of collision rates, whose dependence on N is far less
     stiff than the breakage itself. Where it is not, the ``solve_ivp`` methods (BDF, Radau,
     LSODA) use the full Jacobian from ``jacobian``; they restart at every segment and carry
-    Python overhead per step: BDF takes 3.4× the time of ROS34PW2 at the same error through
-    20 bends on 256 bins, and 1.5× at the same rtol, where ROS34PW2's error is a tenth of
+    Python overhead per step: BDF takes 4.4× the time of ROS34PW2 at the same error through
+    20 bends on 256 bins, and 2.3× at the same rtol, where ROS34PW2's error is a tenth of
     BDF's (reports/benchmarks/population.md). The unbroken part follows from the integrated rate,
     U(T) = U(0) exp(−∫0^T S dt), the integral from the stage rates (ROS34PW2) or by
     Gauss–Legendre quadrature on the dense output (``solve_ivp``).

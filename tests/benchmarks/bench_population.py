@@ -58,17 +58,19 @@ def main(argv=None):
               "| bins | method | rtol | load | ms (median) | error | volume drift "
               "| rate evaluations | broken fraction |",
               "|---|---|---|---|---|---|---|---|---|", *rows, "",
-              "ROS34PW2 (the default since this benchmark's last run) is a Rosenbrock–W method "
-              "whose stages are triangular solves (population.integrate); BDF is scipy's, with "
-              "the full Jacobian factorised by dense LU.", "",
+              "ROS34PW2 (the default) is a Rosenbrock–W method whose stages are triangular "
+              "solves; a step rewrites only the diagonal of its column-scaled stage matrix "
+              "(population.integrate). BDF is scipy's, with the full Jacobian factorised by "
+              "dense LU.", "",
               f"Target (issue 12): 256 bins through 20 bends ≤ 0.3 s under load. Measured: "
               f"ROS34PW2 {timings['ROS34PW2', 1e-6, 'busy']:.2f} s busy at rtol 1e-6 (its "
               "error a tenth of BDF's), "
               f"{timings['ROS34PW2', 1e-4, 'busy']:.2f} s at rtol 1e-4 (BDF's error at "
               f"1e-6); BDF {timings['BDF', 1e-6, 'busy']:.2f} s busy, "
-              f"{timings['BDF', 1e-6, 'idle']:.2f} s idle. Before: 0.40 s idle with BDF "
-              "(the previous run of this benchmark); 13.4 s with OpenBLAS's default threads "
-              "(5–25 s), as filed."]
+              f"{timings['BDF', 1e-6, 'idle']:.2f} s idle. Before: ROS34PW2 0.38 s busy at rtol "
+              "1e-6, 0.24 s idle, when each step formed the whole stage matrix (the previous "
+              "run of this benchmark); 0.40 s idle with BDF (the run before); 13.4 s with "
+              "OpenBLAS's default threads (5–25 s), as filed."]
     from powderbreak.studies.convergence import population
     conv = population(max(1, args.repeats // 2))
     lines += ["", "## Error against run time, Ziff–McGrady S = x, n0 = e^-x, t = 1", "",

@@ -143,11 +143,11 @@ def test_rosenbrock_w_step_is_order_three_with_a_w_that_is_not_the_jacobian():
         for _ in range(steps):
             S = rate(y)
             y, _, rates = pb._rosenbrock_step(gain, rate, y, S, gain @ (S * y), h,
-                                              np.empty((4, 4)), trtrs)
+                                              -gain, trtrs)
             q += h * sum(b * r for b, r in zip(pb._ROS_B, rates))
             S = rate(ye)
             y1, err, _ = pb._rosenbrock_step(gain, rate, ye, S, gain @ (S * ye), h,
-                                             np.empty((4, 4)), trtrs)
+                                             -gain, trtrs)
             ye = y1 - err                    # the embedded order-2 solution
         errors.append(np.abs(y - ref[:4]).max())
         embedded.append(np.abs(ye - ref[:4]).max())
@@ -190,6 +190,28 @@ def test_rosenbrock_linear_rate_unbroken_is_exact():
     st = pb.integrate(x, exponential_start(edges), pb.binary_uniform(), lambda k, N: x,
                       [("a", 0.4), ("b", 0.6)], rtol=1e-8)
     np.testing.assert_allclose(st.unbroken[-1], st.unbroken[0] * np.exp(-x * 1.0), rtol=1e-12)
+
+
+def test_rosenbrock_with_rates_zero_or_vanishing_on_the_small_bins():
+    """The stage matrix is column-scaled by hγS, with S floored inside W only: bins whose rate
+    is 0 (below a breakage threshold) or 1e-250/s keep their unbroken part exactly, and the
+    whole distribution agrees with BDF (full Jacobian, no scaling) to 1e-7 of the volume at
+    rtol 1e-10, volume conserved to round-off."""
+    edges, x = grid(50)
+    S = np.where(x > 0.5, x, 0.0)
+    S[:10] = 1e-250
+    n0 = exponential_start(edges)
+
+    def line(method):
+        return pb.integrate(x, n0, pb.binary_uniform(), lambda k, N: S, [("a", 0.7), ("b", 0.5)],
+                            rtol=1e-10, atol=1e-13, method=method)
+    ros, bdf = line("ROS34PW2"), line("BDF")
+    still = S < 1e-200
+    np.testing.assert_array_equal(ros.unbroken[-1][still], n0[still])
+    v = ros.number[-1] @ x
+    assert np.abs(ros.number[-1] - bdf.number[-1]) @ x / v < 1e-7
+    assert np.abs(ros.volume / ros.volume[0] - 1).max() < 1e-13
+    assert np.all(ros.number[-1][still] > n0[still])      # fragments arrive there
 
 
 def test_integrate_refuses_an_unknown_method_and_reports_a_step_limit():
