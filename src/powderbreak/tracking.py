@@ -277,12 +277,14 @@ SECONDARY_PEAK = _secondary_peak()
 def _local(x, bend):
     """Cross-section coordinates (X, Z)/σ and the unit vectors e_ρ, e_φ at points x."""
     rho_plane = np.hypot(x[..., 0], x[..., 1])
-    e_rho = np.zeros_like(x)
-    e_rho[..., 0] = x[..., 0] / rho_plane
-    e_rho[..., 1] = x[..., 1] / rho_plane
-    e_phi = np.zeros_like(x)
-    e_phi[..., 0] = -e_rho[..., 1]
+    e_rho = np.empty_like(x)
+    np.divide(x[..., 0], rho_plane, out=e_rho[..., 0])
+    np.divide(x[..., 1], rho_plane, out=e_rho[..., 1])
+    e_rho[..., 2] = 0.0
+    e_phi = np.empty_like(x)
+    np.negative(e_rho[..., 1], out=e_phi[..., 0])
     e_phi[..., 1] = e_rho[..., 0]
+    e_phi[..., 2] = 0.0
     X = (rho_plane - bend.curvature_radius) / bend.pipe_radius
     Z = x[..., 2] / bend.pipe_radius
     return X, Z, e_rho, e_phi
@@ -486,10 +488,14 @@ class BendImpacts:
 def _phi12(z):
     """φ1(z) = (1 − e^{−z})/z and φ2(z) = (z − 1 + e^{−z})/z² = (1 − φ1(z))/z, stable at
     small z (series below |z| = 1e-6 and 1e-3, φ2 → ½), from one expm1."""
+    small = np.abs(z) < 1e-3
+    if not small.any():             # the usual case: no series needed, same formulas
+        em1 = np.expm1(-z)
+        return -em1 / z, (z + em1) / (z * z)
     zs = np.where(np.abs(z) < 1e-6, 1.0, z)
     em1 = np.expm1(-zs)
     p1 = np.where(np.abs(z) < 1e-6, 1.0 - 0.5 * z + z * z / 6.0, -em1 / zs)
-    p2 = np.where(np.abs(z) < 1e-3, 0.5 - z / 6.0 + z * z / 24.0, (zs + em1) / (zs * zs))
+    p2 = np.where(small, 0.5 - z / 6.0 + z * z / 24.0, (zs + em1) / (zs * zs))
     return p1, p2
 
 
@@ -512,28 +518,51 @@ def _wall_distance(x, bend, contact_radius):
 
 def _contact_time(x0, v0, u0, c, lam, h, bend, contact_radius, iterations=12):
     """First time in (0, h] where the closed-form step reaches the wall, w(0) < 0 ≤ w(h):
-    safeguarded Newton (dw/dt = n·v) inside a shrinking bracket; where it has not converged
-    to 1e-10 σ the outer end of the bracket (on or beyond the wall) is taken."""
+    safeguarded Newton (dw/dt = n·v) inside a shrinking bracket, started by regula falsi on
+    the bracket's ends.
+
+    A time is final once |w| ≤ 1e-10 σ and the Newton step left is below 1e-10 h: a particle
+    that starts on the wall and leaves it tangentially stays within 1e-10 σ of it over a span
+    of time, so the distance alone does not fix the time. Final times stay put while the
+    others iterate (a step from w = 0 would be a bisection away from the root). Where the
+    step criterion is out of reach (round-off in w at a grazing rate), the last iterate within
+    1e-10 σ is taken, and where none came that close, the bracket's outer end (on or beyond
+    the wall)."""
     lo, hi = np.zeros_like(h), h.copy()
-    t = h.copy()
     tolerance = 1e-10 * bend.pipe_radius
+    w0 = _wall_distance(x0, bend, contact_radius)
+    xh, _ = _etd_state(x0, v0, u0, c, lam, h)
+    wh = _wall_distance(xh, bend, contact_radius)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = h * (-w0 / (wh - w0))
+    t = np.where(np.isfinite(t) & (t > 0) & (t <= h), t, h)
+    final = np.zeros(h.shape, bool)
+    close = np.zeros(h.shape, bool)          # an iterate came within the distance tolerance
+    best = hi.copy()
     for _ in range(iterations):
         xt, vt = _etd_state(x0, v0, u0, c, lam, t)
         w = _wall_distance(xt, bend, contact_radius)
-        if np.all(np.abs(w) <= tolerance):
-            break                                  # Newton has converged everywhere
+        rate = np.sum(_wall_normal(xt, bend) * vt, axis=1)
+        near = np.abs(w) <= tolerance
+        best = np.where(near, t, best)
+        close |= near
+        final |= near & (np.abs(w) <= 1e-10 * h * np.abs(rate))
+        if final.all():
+            break
         out = w >= 0
         hi, lo = np.where(out, t, hi), np.where(out, lo, t)
-        rate = np.sum(_wall_normal(xt, bend) * vt, axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = t - w / rate
-        ok = np.isfinite(newton) & (newton > lo) & (newton < hi)
-        t = np.where(ok, newton, 0.5 * (lo + hi))
-        if np.all(hi - lo <= 1e-12 * h):
+        ok = np.isfinite(newton) & (newton >= lo) & (newton <= hi)
+        t = np.where(final, t, np.where(ok, newton, 0.5 * (lo + hi)))
+        if np.all(final | (hi - lo <= 1e-12 * h)):
             break
-    xt, _ = _etd_state(x0, v0, u0, c, lam, t)
-    converged = np.abs(_wall_distance(xt, bend, contact_radius)) <= tolerance
-    return np.where(converged, t, hi)
+    return np.where(close, best, hi)
+
+
+def _row_norm(v):
+    """Euclidean norm of each row of an (m, 3) array (np.linalg.norm(axis=1), 2.5× faster)."""
+    return np.sqrt(np.einsum("ij,ij->i", v, v))
 
 
 def _wall_normal(x, bend):
@@ -619,7 +648,7 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
     exit_time = np.full(M, np.nan)
     exit_speed = np.zeros(M)
     exit_axial = np.zeros(M)
-    max_speed = np.linalg.norm(v, axis=1)
+    max_speed = _row_norm(v)
     n_impacts = np.zeros(M, int)
     phi_acc = np.zeros(M)                      # bend angle reached (rad), unwrapped
     t_pass = bend.length / float(np.min(v_in))
@@ -633,7 +662,7 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
     a_p = a[size]
 
     def lam_of(u, vel, idx):
-        re = 2.0 * a_p[idx] * gas.density * np.linalg.norm(u - vel, axis=1) / gas.viscosity
+        re = 2.0 * a_p[idx] * gas.density * _row_norm(u - vel) / gas.viscosity
         return drag_factor(re) / tau[idx]
 
     def record_samples(idx, t_old, t_new, x_old, v_old, c_old, lam_old, u_old):
@@ -661,7 +690,7 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
         u0 = gas.velocity(xa, bend)
         # the step covers ``step`` of path at the faster of the particle and the gas it is
         # pulled to (a slow particle in fast gas would otherwise jump)
-        speed = np.maximum(np.maximum(np.linalg.norm(va, axis=1), np.linalg.norm(u0, axis=1)),
+        speed = np.maximum(np.maximum(_row_norm(va), _row_norm(u0)),
                            1e-3 * max(gas.centreline_speed, 1e-9))
         h = step / speed
         lam0 = lam_of(u0, va, idx)
@@ -696,9 +725,9 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
             vel = vn[j]
             v_n = np.sum(vel * nrm, axis=1)
             v_t_vec = vel - v_n[:, None] * nrm
-            v_t = np.linalg.norm(v_t_vec, axis=1)
+            v_t = _row_norm(v_t_vec)
             first_contact[g] = np.minimum(first_contact[g], t[g])
-            impact = v_n > rebound.slide_ratio * np.linalg.norm(vel, axis=1)
+            impact = v_n > rebound.slide_ratio * _row_norm(vel)
             if impact.any():
                 ji, gi = j[impact], g[impact]
                 vni, vti = v_n[impact], v_t[impact]
@@ -739,10 +768,10 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
             if out.any():
                 jo = j[out]
                 vt_vec = vn[jo] - v_n[out, None] * nrm[out]
-                vn[jo] = _slide(rebound, vn[jo], vt_vec, np.linalg.norm(vt_vec, axis=1), v_n[out])
+                vn[jo] = _slide(rebound, vn[jo], vt_vec, _row_norm(vt_vec), v_n[out])
         x[idx], v[idx] = xn, vn
         phi_acc[idx] = phi_new
-        max_speed[idx] = np.maximum(max_speed[idx], np.linalg.norm(vn, axis=1))
+        max_speed[idx] = np.maximum(max_speed[idx], _row_norm(vn))
         stalled = t[idx] > time_limit * t_pass
         done = gone | stalled
         if done.any():
@@ -750,7 +779,7 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
             active[g] = False
             exit_time[g] = np.where(gone[done], t[g], np.inf)
             _, _, _, e_phi = _local(x[g], bend)
-            exit_speed[g] = np.where(gone[done], np.linalg.norm(v[g], axis=1), 0.0)
+            exit_speed[g] = np.where(gone[done], _row_norm(v[g]), 0.0)
             exit_axial[g] = np.where(gone[done], np.sum(v[g] * e_phi, axis=1), 0.0)
     if log["particle"]:
         parts = np.concatenate(log["particle"])
@@ -782,7 +811,7 @@ def _slide(rebound: Rebound, velocity, vt_vec, vt, normal_speed):
     """Sustained contact: the wall turns the velocity into its tangent plane without work
     (|v| kept: the normal force of a curved wall is perpendicular to the motion), then sliding
     friction takes μ_w v_n, the normal speed the wall removed."""
-    speed = np.linalg.norm(velocity, axis=1)
+    speed = _row_norm(velocity)
     with np.errstate(invalid="ignore", divide="ignore"):
         turned = vt_vec * np.where(vt > 0, speed / np.where(vt > 0, vt, 1.0), 0.0)[:, None]
     return _tangential(rebound, turned, np.where(vt > 0, speed, 0.0), np.clip(normal_speed, 0, None),
