@@ -50,9 +50,61 @@ def reference(tmp_path_factory):
     return scene, out
 
 
+def _entries(cache: Path, figures: bool) -> set:
+    return {p.name for p in cache.glob("*.pkl") if ("-figures-" in p.name) == figures}
+
+
+def _moments(out: Path, cache: Path):
+    """When to signal a run, one per phase: (phase, arm), where ``arm()`` is called as the run
+    starts and returns the condition to wait for. The conditions are what the run leaves on
+    disk, so each phase is hit however fast or slow the machine is."""
+    def after(seconds):
+        def arm():
+            start = time.monotonic()
+            return lambda: time.monotonic() - start >= seconds
+        return arm
+
+    def new_entry(figures):
+        def arm():
+            before = _entries(cache, figures)
+            return lambda: bool(_entries(cache, figures) - before)
+        return arm
+
+    def report_being_written():
+        prefix = f".{out.name}.tmp-"
+        return lambda: any(p.name.startswith(prefix) for p in out.parent.iterdir())
+
+    def exchanged():
+        inode = out.stat().st_ino
+
+        def done():
+            try:
+                return out.stat().st_ino != inode
+            except FileNotFoundError:
+                return False
+        return done
+    return [("imports", after(0.3)), ("stages", new_entry(False)), ("figures", new_entry(True)),
+            ("report writing", report_being_written), ("after the exchange", exchanged)]
+
+
+def _wait(proc, condition, timeout=60.0) -> bool:
+    """Poll ``condition`` every millisecond until it holds (True) or the run ends (False)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if condition():
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(0.001)
+    raise AssertionError("the run neither reached the moment nor ended in time")
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT], ids=["SIGKILL", "SIGINT"])
 def test_a_killed_run_leaves_the_previous_report_and_the_rerun_agrees(reference, tmp_path, sig):
+    """A run signalled in each phase in turn (one cache throughout, so each attempt gets
+    further): the previous report stays byte-identical until the atomic exchange, after it the
+    new report is complete, and a rerun gives the clean run's summary."""
     scene, ref = reference
     out, cache = tmp_path / "out", tmp_path / "cache"
     # a previous report that is *not* this scene's: the kill must leave it byte-identical
@@ -60,11 +112,12 @@ def test_a_killed_run_leaves_the_previous_report_and_the_rerun_agrees(reference,
                                                                            "count = 5"))
     run_scene(previous, out, cache_dir=tmp_path / "other-cache", progress=False)
     before = _folder(out)
-    for delay in (0.4, 1.2, 2.0, 2.8, 3.6):      # imports, stages, figures, report writing
+    for phase, arm in _moments(out, cache):
+        condition = arm()
         proc = subprocess.Popen(_command(scene, out, cache), stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE)
-        time.sleep(delay)
-        proc.send_signal(sig)
+        if _wait(proc, condition):
+            proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
         if proc.returncode == 0:
             break                 # finished before the signal: the new report replaced it
@@ -72,10 +125,10 @@ def test_a_killed_run_leaves_the_previous_report_and_the_rerun_agrees(reference,
             # killed after the atomic exchange (while cleaning up): the new report, complete
             assert {p.name for p in out.iterdir()} == {p.name for p in ref.iterdir()}
             assert _physics(json.loads((out / "summary.json").read_text())) == _physics(
-                json.loads((ref / "summary.json").read_text())), f"killed after {delay} s"
+                json.loads((ref / "summary.json").read_text())), f"killed in {phase}"
             break
         assert proc.returncode in ((130, -signal.SIGINT) if sig == signal.SIGINT else (-sig,)), \
-            (delay, err.decode()[-500:])
+            (phase, err.decode()[-500:])
         if sig == signal.SIGINT and proc.returncode == 130:
             # (a signal before Python has started the package ends it with -SIGINT)
             assert b"Traceback" not in err and err.strip().count(b"\n") == 0, err
@@ -105,10 +158,20 @@ def _corruptions(key):
     }
 
 
-@pytest.mark.parametrize("kind", list(_corruptions("k")))
-def test_every_damaged_cache_entry_is_a_miss_and_is_replaced(kind, tmp_path):
+@pytest.fixture(scope="module")
+def light_run(tmp_path_factory):
+    """The line without figures, run once cold in-process: (scene, its full cache, the run).
+    The tests below copy the cache or compare with the run instead of each running it cold."""
+    cache = tmp_path_factory.mktemp("light-cache")
     scene = parse_scene(LINE.replace("figures = true", "figures = false"))
-    first = run_scene(scene, cache_dir=tmp_path, progress=False, write=False)
+    return scene, cache, run_scene(scene, cache_dir=cache, progress=False, write=False)
+
+
+@pytest.mark.parametrize("kind", list(_corruptions("k")))
+def test_every_damaged_cache_entry_is_a_miss_and_is_replaced(kind, tmp_path, light_run):
+    import shutil
+    scene, full, first = light_run
+    shutil.copytree(full, tmp_path, dirs_exist_ok=True)
     key = stage_keys(scene)["psd_evolution"]
     entry = tmp_path / f"psd_evolution-{key}.pkl"
     good = entry.read_bytes()
@@ -145,9 +208,9 @@ def test_concurrent_runs_share_one_cache_and_one_output(reference, tmp_path):
 
 
 @pytest.mark.parametrize("fault", ["no_space", "read_only", "cache_path_is_a_file"])
-def test_a_cache_that_cannot_be_written_costs_time_not_results(fault, tmp_path, monkeypatch):
-    scene = parse_scene(LINE.replace("figures = true", "figures = false"))
-    reference = run_scene(scene, cache_dir=tmp_path / "ref", progress=False, write=False)
+def test_a_cache_that_cannot_be_written_costs_time_not_results(fault, tmp_path, monkeypatch,
+                                                               light_run):
+    scene, _, reference = light_run
     cache = tmp_path / "cache"
     if fault == "cache_path_is_a_file":
         cache.write_text("in the way")
