@@ -484,21 +484,49 @@ def collision_statistics(radii, relative: RelativeSpeeds, density, critical_ener
     m = sphere_mass(a, density)
     m_star = reduced_mass(m[:, None], m[None, :])
     f = SPLIT_RULES[split](a, density, compliance)
-    w, tau = relative.speed, relative.duration
-    weight = w * tau                                           # (n, n, S)
-    total = weight.sum(axis=-1)
+    n, samples = a.size, relative.speed.shape[-1]
+    weight = relative.speed * relative.duration                # (n, n, S)
+    # only samples with weight carry collisions; where most have none (a pair's samples stop
+    # once either size has touched the wall) the model sees only those, flat, with their pair
+    kept = np.flatnonzero(weight)
+    if 2 * kept.size < weight.size:
+        pair = kept // samples
+        row = pair // n
+        weight, w = weight.reshape(-1)[kept], relative.speed.reshape(-1)[kept]
+
+        def pairwise(x):
+            return x.reshape(-1)[pair]
+
+        def rowwise(x):
+            return x[row]
+
+        def per_pair(x):
+            return np.bincount(pair, x, n * n).reshape(n, n)
+    else:
+        w = relative.speed
+
+        def pairwise(x):
+            return x[..., None]
+
+        def rowwise(x):
+            return x[:, None, None]
+
+        def per_pair(x):
+            return x.sum(axis=-1)
+    total = per_pair(weight)
     K = np.pi * (a[:, None] + a[None, :]) ** 2 * total / relative.residence_time
-    received = (f * 0.5 * m_star)[..., None] * w * w           # f E_max per sample
-    mass_i, size_i, ec_s = m[:, None, None], 2 * a[:, None, None], ec[..., None]
+    received = pairwise(f * 0.5 * m_star) * w * w               # f E_max per sample
+    mass_i, size_i, ec_s = rowwise(m), rowwise(2 * a), pairwise(ec)
     integral = None if quadrature else model.mean_probability(received, ec_s, mass_i, size_i)
-    if integral is None:
+    if integral is None:        # asked for, or a model without a closed-form mean
         s, ws = np.polynomial.legendre.leggauss(quadrature or 16)
         s, ws = 0.5 * (s + 1.0), 0.5 * ws
         integral = model.probability(received[..., None] * (1.0 - s), ec_s[..., None],
                                      mass_i[..., None], size_i[..., None]) @ ws
     with np.errstate(divide="ignore", invalid="ignore"):
-        breakage = np.where(total > 0, np.sum(weight * integral, axis=-1) / np.where(total > 0, total, 1.0), 0.0)
-        rms = np.where(total > 0, np.sum(weight * w * w, axis=-1) / np.where(total > 0, total, 1.0), 0.0)
+        per_weight = np.where(total > 0, 1.0 / np.where(total > 0, total, 1.0), 0.0)
+    breakage = per_pair(weight * integral) * per_weight
+    rms = per_pair(weight * w * w) * per_weight
     return CollisionStatistics(a, K, 0.5 * m_star * rms, f, breakage)
 
 

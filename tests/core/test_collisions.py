@@ -73,6 +73,32 @@ def test_fracture_rate_against_monte_carlo_sampled_speeds(name, kw):
     assert stats.breakage.max() > 0.05 and stats.breakage.min() < 0.95   # neither 0 nor 1
 
 
+@pytest.mark.parametrize("name, kw, quadrature", [
+    ("threshold", {}, 0), ("weibull", dict(median_over_critical=3.0, modulus=1.5), 0),
+    ("vogel_peukert", dict(f_mat=2e3), 0), ("vogel_peukert", dict(f_mat=2e3), 8)])
+def test_samples_without_weight_change_nothing(name, kw, quadrature):
+    """Samples of zero duration or zero speed carry no collisions: adding three times as many
+    (which sends the statistics down the compressed path, the model evaluated only where a
+    sample has weight) leaves kernel, energy and breakage as they were (dense path), to
+    round-off in the summation order."""
+    a, _, _, ec = problem(4)
+    rel = sampled(4)
+    S = rel.speed.shape[-1]
+    rng = np.random.default_rng(3)
+    idle = rng.uniform(0.1, 2.0, (4, 4, 3 * S))
+    stopped = np.where(rng.uniform(size=idle.shape) < 0.5, 0.0, idle)   # no speed, or no time
+    padded = co.RelativeSpeeds(np.concatenate([rel.speed, stopped], axis=-1),
+                               np.concatenate([rel.duration, np.where(stopped > 0, 0.0, idle)],
+                                              axis=-1), rel.residence_time)
+    model = co.breakage_model(name, **kw)
+    dense = co.collision_statistics(a, rel, RHO, 1e3 * ec, model, quadrature=quadrature)
+    sparse = co.collision_statistics(a, padded, RHO, 1e3 * ec, model, quadrature=quadrature)
+    for field in ("kernel", "energy", "breakage"):
+        np.testing.assert_allclose(getattr(sparse, field), getattr(dense, field), rtol=1e-13,
+                                   atol=0)
+    assert dense.breakage.max() > 0.05                # the comparison is not of zeros
+
+
 @pytest.mark.stability
 def test_limits():
     a, v, N, ec = problem(20)
