@@ -42,16 +42,19 @@ LIGHT = [n for n in builtin_scene_names() if not _needs_fem(plan_scene(load_scen
 def test_light_scenes_import_no_finite_elements(name, tmp_path):
     """Run cold without figures (the stages import no finite elements and no matplotlib),
     then with figures from the same cache (drawing them imports matplotlib, still no finite
-    elements): each in a fresh process."""
+    elements): each in a fresh process. On 9 sizes: what a stage imports does not depend on
+    the grid, and the scenes' own grids are run by tests/scenes/test_line_scenes.py."""
     for figures in (False, True):
         code = textwrap.dedent(f"""
-            import dataclasses, sys
-            from powderbreak.scenes import load_scene
+            import copy, sys
+            from powderbreak.scenes import load_scene, scene_from_data
             from powderbreak.pipeline import run_scene
             scene = load_scene({name!r})
             # the scene's own sweep (tests/scenes/test_plant_line.py) is not what is checked
-            raw = {{k: v for k, v in scene.raw.items() if k != "sweep"}}
-            scene = dataclasses.replace(scene, figures={figures}, raw=raw)
+            raw = {{k: copy.deepcopy(v) for k, v in scene.raw.items() if k != "sweep"}}
+            raw["figures"] = {figures}
+            raw.setdefault("sizes", {{}})["count"] = 9
+            scene = scene_from_data(raw, "test", default_name={name!r})
             # one process, so that what the stages and figures import is imported here
             run = run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, jobs=1)
             assert tuple(run.results) == run.plan.order, (tuple(run.results), run.plan.order)
