@@ -75,8 +75,37 @@ def _numpydoc_warnings_to_sphinx():
     warnings.showwarning = showwarning
 
 
+def _numpydoc_template_once():
+    """numpydoc 1.x builds a jinja environment and compiles its docstring template anew for
+    every documented object (about 1900 here: a quarter of the build). The same call, with
+    the template compiled once per builder; left alone where numpydoc's function is not the
+    one this replaces (another version decides for itself)."""
+    import numpydoc.numpydoc as nd
+    from numpydoc import docscrape, docscrape_sphinx as ds
+    if nd.get_doc_object is not ds.get_doc_object:
+        return
+    original = ds.get_doc_object
+    templates = {}
+
+    def get_doc_object(obj, what=None, doc=None, config=None, builder=None):
+        config = {} if config is None else config
+        if id(builder) not in templates:
+            # numpydoc's own loader and environment, from one call that it makes itself
+            probe = {}
+            original(None, what="object", doc="", config=probe, builder=builder)
+            templates[id(builder)] = probe["template"]
+        config["template"] = templates[id(builder)]
+        return docscrape.get_doc_object(obj, what=what, doc=doc, config=config,
+                                        class_doc=ds.SphinxClassDoc,
+                                        func_doc=ds.SphinxFunctionDoc,
+                                        obj_doc=ds.SphinxObjDoc)
+
+    nd.get_doc_object = get_doc_object
+
+
 def setup(app):
     _numpydoc_warnings_to_sphinx()
+    _numpydoc_template_once()
     # The README's size-distribution example is a ```csv block; Pygments has no CSV lexer,
     # so it is shown as plain text instead of warning.
     from pygments.lexers.special import TextLexer
