@@ -95,7 +95,9 @@ def test_sliding_round_the_outer_wall_loses_exp_minus_mu_theta():
 @pytest.mark.parametrize("a", [5e-6, 5e-5, 5e-4])
 def test_first_impact_against_radau(a):
     """First wall contact (time, normal speed) against an independent implicit solver: within
-    1 % at the default step σ/32 (measured ≤ 0.6 %; second order in the step)."""
+    1 % at the default step σ/32 (measured ≤ 0.6 %; second order in the step). The reference
+    at rtol 1e-8 gives the first contact times of rtol 1e-10 to nine digits, in a third of
+    the time."""
     rule = tk.EntryRule(1, 2)
     res = tk.track_bend([a], 1124.0, GAS, BEND, 20.0, rule=rule)
     X, Z = entry_positions(rule, a)
@@ -103,7 +105,8 @@ def test_first_impact_against_radau(a):
     first = res.impacts["order"] == 1
     compared = 0
     for p in np.nonzero(s < 1)[0]:             # not the entries that start on the wall
-        t_ref, vn_ref = tk.first_contact_radau(a, 1124.0, GAS, BEND, 20.0, (X[p], Z[p]))
+        t_ref, vn_ref = tk.first_contact_radau(a, 1124.0, GAS, BEND, 20.0, (X[p], Z[p]),
+                                               rtol=1e-8)
         t = res.first_contact_time[0, p]
         assert np.isfinite(t) == np.isfinite(t_ref)
         if not np.isfinite(t_ref):
