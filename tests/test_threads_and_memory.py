@@ -94,3 +94,51 @@ def test_blas_threads_limits_inside_and_restores_after(monkeypatch):
     import types
     monkeypatch.setitem(sys.modules, "_a_module_just_imported", types.ModuleType("m"))
     assert _threads._controller() is not first
+
+
+_STOPPED_MID_SEND = """
+import multiprocessing, sys, time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from powderbreak._threads import stop_pool
+
+
+class Sending:
+    # pickled first of the result, in the worker, just before its bytes go down the pipe
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        Path(self.marker).touch()
+        return (str, ("",))
+
+
+def result(marker):
+    return Sending(marker), b"x" * 200_000_000     # seconds of pipe traffic
+
+
+if __name__ == "__main__":
+    marker = Path(sys.argv[1])
+    pool = ProcessPoolExecutor(1)
+    future = pool.submit(result, str(marker))
+    while not marker.exists():
+        time.sleep(0.001)
+    time.sleep(0.3)                                 # pickled; now being sent
+    stop_pool(pool, multiprocessing.active_children())
+    print("stopped", future.done() or "running")
+"""
+
+
+def test_a_pool_stopped_while_a_worker_sends_its_result_lets_the_process_end(tmp_path):
+    """A worker terminated halfway through sending a result left the executor's manager
+    thread reading the rest for ever, and the interpreter waits for it at exit (an interrupted
+    run hung, about one in ten kills under load). stop_pool closes this process's end of the
+    result pipe: the half message reads as end-of-file and the process ends."""
+    import subprocess
+    import sys
+    script = tmp_path / "stopped.py"
+    script.write_text(_STOPPED_MID_SEND)
+    done = subprocess.run([sys.executable, str(script), str(tmp_path / "started")],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "stopped" in done.stdout

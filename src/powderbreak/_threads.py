@@ -88,3 +88,22 @@ def pool_worker_setup() -> None:
     except ImportError:
         return
     threadpool_limits(limits=1, user_api="blas")
+
+
+def stop_pool(pool, workers) -> None:
+    """Stop a ``ProcessPoolExecutor`` now (an error or Ctrl-C): cancel what has not started,
+    terminate ``workers`` (its processes), and let the executor see them gone.
+
+    A worker terminated while it sends a result leaves half a message in the result pipe;
+    the executor's manager thread then waits for the rest for ever, and the interpreter joins
+    that thread at exit: the interrupted run never ends (seen in the kill tests). The read
+    does not end because this process holds the pipe's write end as well; closing it turns
+    the half message into end-of-file, which the executor handles as a broken pool."""
+    # (taken before shutdown, which drops the executor's reference to the queue)
+    writer = getattr(getattr(pool, "_result_queue", None), "_writer", None)
+    pool.shutdown(wait=False, cancel_futures=True)
+    for worker in workers:
+        worker.terminate()
+    if writer is not None:          # CPython's executor; another keeps its own counsel
+        with contextlib.suppress(OSError):
+            writer.close()

@@ -10,7 +10,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._threads import auto_workers, pool_worker_setup
+from .._threads import auto_workers, pool_worker_setup, stop_pool
 from ..cache import using_cache
 from ..errors import ParameterError
 from .cache import ResultCache, cache_key
@@ -265,9 +265,7 @@ class _StageTasks:
         except BaseException:
             # an error or Ctrl-C: stop the stages still running now, not when they finish
             if pool is not None:
-                pool.shutdown(wait=False, cancel_futures=True)
-                for child in set(multiprocessing.active_children()) - before:
-                    child.terminate()
+                stop_pool(pool, set(multiprocessing.active_children()) - before)
             raise
         if pool is not None:
             pool.shutdown()
