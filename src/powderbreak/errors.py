@@ -45,3 +45,12 @@ class WriteError(OutputError):
     half-written, the previous report is unchanged (exit code 1: a failed run, not bad input)."""
 
     exit_code = 1
+
+
+class InterruptedAfterWriting(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) that arrived after the report was complete in its folder: the run is
+    interrupted, but ``target`` holds the new report, not the previous one."""
+
+    def __init__(self, target):
+        super().__init__(str(target))
+        self.target = str(target)

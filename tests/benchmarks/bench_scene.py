@@ -23,10 +23,10 @@ from powderbreak.studies.timing import background_load, benchmark_arguments
 #: the landed code's figures (issue 12), idle and with two busy processes, and the targets
 PREVIOUS = {"idle": 21.0, "busy": 45.0}
 TARGETS = {"idle": 12.0, "busy": 20.0}
-#: the previous session's figures (this benchmark's last run: before the Rosenbrock–W
-#: population balance, the integer-key mesh facets, the contact edge's once-solved discs and
-#: the figures' plain log labels and in-view ticks)
-BEFORE = {("idle", "2"): 11.7, ("idle", "1"): 16.3, ("busy", "2"): 21.2, ("busy", "1"): 26.7}
+#: the previous session's figures (this benchmark's last run: before the column-scaled stage
+#: matrix of the population balance, the compressed collision samples and the contact
+#: search's fix)
+BEFORE = {("idle", "2"): 9.8, ("idle", "1"): 14.7, ("busy", "2"): 18.1, ("busy", "1"): 23.9}
 JOBS = ("2", "1")
 
 

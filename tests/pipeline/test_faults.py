@@ -126,6 +126,8 @@ def test_a_killed_run_leaves_the_previous_report_and_the_rerun_agrees(reference,
             assert {p.name for p in out.iterdir()} == {p.name for p in ref.iterdir()}
             assert _physics(json.loads((out / "summary.json").read_text())) == _physics(
                 json.loads((ref / "summary.json").read_text())), f"killed in {phase}"
+            if sig == signal.SIGINT and proc.returncode == 130:      # and it says so
+                assert b"holds the new report, complete" in err, err
             break
         assert proc.returncode in ((130, -signal.SIGINT) if sig == signal.SIGINT else (-sig,)), \
             (phase, err.decode()[-500:])

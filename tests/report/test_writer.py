@@ -4,6 +4,7 @@ report; figures in the formats a scene asks for; report.html self-contained."""
 import csv
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -84,3 +85,56 @@ def test_a_bad_figure_format_is_refused():
     from powderbreak.errors import SceneError
     with pytest.raises(SceneError, match=r"figure_formats\[0\] = 'jpg': allowed 'png', 'svg', 'pdf'"):
         parse_scene(SCENE.replace('["svg", "pdf"]', '["jpg"]'))
+
+
+@pytest.mark.parametrize("with_exchange", [True, False], ids=["exchange", "two_renames"])
+def test_ctrl_c_in_the_clean_up_says_the_new_report_is_written(tmp_path, monkeypatch,
+                                                              with_exchange):
+    """A Ctrl-C after the new folder has replaced the old one (while the previous report is
+    removed) is InterruptedAfterWriting, a KeyboardInterrupt naming the target, and the
+    command line says the new report is complete (it said the previous one was left); a
+    Ctrl-C before the replacement stays a plain KeyboardInterrupt and leaves the previous."""
+    from powderbreak.cli import _interrupted
+    from powderbreak.errors import InterruptedAfterWriting
+    from powderbreak.report import writer
+    target = tmp_path / "out"
+
+    def write(text):
+        with writer.atomic_directory(target) as tmp:
+            (tmp / "summary.json").write_text(text)
+    write("previous")
+    if not with_exchange:
+        monkeypatch.setattr(writer, "exchange", lambda a, b: False)
+    real = writer.shutil.rmtree
+
+    def interrupted(path, *a, **k):           # Ctrl-C while the set-aside folder goes
+        real(path, *a, **k)
+        if Path(path).name.startswith((".out.tmp-", ".out.old-")):
+            raise KeyboardInterrupt
+    monkeypatch.setattr(writer.shutil, "rmtree", interrupted)
+    with pytest.raises(KeyboardInterrupt) as info:     # (a bare one would stop pytest)
+        write("new")
+    assert isinstance(info.value, InterruptedAfterWriting), repr(info.value)
+    assert info.value.target == str(target)
+    assert (target / "summary.json").read_text() == "new"
+    assert _interrupted(info.value) == 130
+
+    def before_replacing(path):                # the report's own files, then Ctrl-C
+        raise KeyboardInterrupt
+    monkeypatch.setattr(writer.shutil, "rmtree", real)
+    with pytest.raises(KeyboardInterrupt) as info:
+        with writer.atomic_directory(target) as tmp:
+            (tmp / "summary.json").write_text("newer")
+            before_replacing(tmp)
+    assert not isinstance(info.value, InterruptedAfterWriting)
+    assert (target / "summary.json").read_text() == "new"
+
+
+def test_the_interrupt_messages(capsys):
+    from powderbreak.cli import _interrupted
+    from powderbreak.errors import InterruptedAfterWriting
+    assert _interrupted(KeyboardInterrupt()) == 130
+    assert "previous report is left as it was" in capsys.readouterr().err
+    assert _interrupted(InterruptedAfterWriting("reports/x")) == 130
+    err = capsys.readouterr().err
+    assert "reports/x holds the new report, complete" in err and "previous" not in err

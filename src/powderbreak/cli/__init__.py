@@ -84,8 +84,14 @@ def main(argv=None) -> int:
         return _main(argv, debug, interrupted)
 
 
-def _interrupted() -> int:
-    print("powderbreak: interrupted; the previous report is left as it was", file=sys.stderr)
+def _interrupted(exc=None) -> int:
+    from ..errors import InterruptedAfterWriting
+    if isinstance(exc, InterruptedAfterWriting):
+        print(f"powderbreak: interrupted after the report was written; {exc.target} holds the "
+              "new report, complete", file=sys.stderr)
+    else:
+        print("powderbreak: interrupted; the previous report is left as it was",
+              file=sys.stderr)
     return 130
 
 
@@ -106,8 +112,8 @@ def _main(argv, debug, interrupted) -> int:
         return exc.exit_code
     except SystemExit as exc:        # --help and --version
         return int(exc.code or 0)
-    except KeyboardInterrupt:
-        return _interrupted()
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
     except Exception as exc:         # a failed computation: one line, the traceback on --debug
         if interrupted():
             # Ctrl-C inside a C extension's import or a callback surfaces as another error

@@ -159,15 +159,25 @@ def atomic_directory(target: Path):
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     old = None
+    written = False
     try:
-        if target.is_dir() and exchange(tmp, target):
+        with _interrupts_deferred():       # the replacement and its record are one step
+            written = target.is_dir() and exchange(tmp, target)
+        if written:
             shutil.rmtree(tmp, ignore_errors=True)          # now holds the previous report
             return
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-{os.getpid()}-",
                                         dir=target.parent))
             os.replace(target, old / "previous")
-        os.replace(tmp, target)
+        with _interrupts_deferred():
+            os.replace(tmp, target)
+            written = True
+    except KeyboardInterrupt:
+        if written:       # in the clean-up: the new report is complete, and the message says so
+            from ..errors import InterruptedAfterWriting
+            raise InterruptedAfterWriting(target) from None
+        raise
     except OSError as exc:
         if old is not None and (old / "previous").exists() and not target.exists():
             os.replace(old / "previous", target)          # put the previous report back
@@ -177,7 +187,28 @@ def atomic_directory(target: Path):
         raise WriteError(f"cannot write the output {str(target)!r}: {exc.strerror or exc}; "
                          "the previous report is unchanged") from None
     if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+        try:
+            shutil.rmtree(old, ignore_errors=True)
+        except KeyboardInterrupt:
+            from ..errors import InterruptedAfterWriting
+            raise InterruptedAfterWriting(target) from None
+
+
+@contextlib.contextmanager
+def _interrupts_deferred():
+    """SIGINT held back (POSIX, main thread) for the block and delivered after it, so that a
+    Ctrl-C cannot fall between replacing the report and recording that it was replaced."""
+    import signal
+    import threading
+    if not hasattr(signal, "pthread_sigmask") or \
+            threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _jsonable(value):
