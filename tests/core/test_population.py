@@ -143,11 +143,11 @@ def test_rosenbrock_w_step_is_order_three_with_a_w_that_is_not_the_jacobian():
         for _ in range(steps):
             S = rate(y)
             y, _, rates = pb._rosenbrock_step(gain, rate, y, S, gain @ (S * y), h,
-                                              -gain, trtrs)
+                                              -gain, trtrs, pb._triangular_product(gain))
             q += h * sum(b * r for b, r in zip(pb._ROS_B, rates))
             S = rate(ye)
             y1, err, _ = pb._rosenbrock_step(gain, rate, ye, S, gain @ (S * ye), h,
-                                             -gain, trtrs)
+                                             -gain, trtrs, pb._triangular_product(gain))
             ye = y1 - err                    # the embedded order-2 solution
         errors.append(np.abs(y - ref[:4]).max())
         embedded.append(np.abs(ye - ref[:4]).max())
