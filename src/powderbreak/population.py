@@ -487,7 +487,7 @@ def integrate(pivots, number0, fragments, selection, segments, *, rtol=1e-8, ato
     h ∂S/∂N N stays moderate — true of collision rates, whose dependence on N is far less
     stiff than the breakage itself. Where it is not, the ``solve_ivp`` methods (BDF, Radau,
     LSODA) use the full Jacobian from ``jacobian``; they restart at every segment and carry
-    Python overhead per step: BDF takes 4.4× the time of ROS34PW2 at the same error through
+    Python overhead per step: BDF takes 4–5× the time of ROS34PW2 at the same error through
     20 bends on 256 bins, and 2.3× at the same rtol, where ROS34PW2's error is a tenth of
     BDF's (reports/benchmarks/population.md). The unbroken part follows from the integrated rate,
     U(T) = U(0) exp(−∫0^T S dt), the integral from the stage rates (ROS34PW2) or by
