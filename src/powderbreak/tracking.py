@@ -516,10 +516,14 @@ def _wall_distance(x, bend, contact_radius):
     return np.hypot(rho_plane - bend.curvature_radius, x[..., 2]) - contact_radius
 
 
-def _contact_time(x0, v0, u0, c, lam, h, bend, contact_radius, iterations=12):
+def _contact_time(x0, v0, u0, c, lam, h, bend, contact_radius, iterations=40):
     """First time in (0, h] where the closed-form step reaches the wall, w(0) < 0 ≤ w(h):
     safeguarded Newton (dw/dt = n·v) inside a shrinking bracket, started by regula falsi on
     the bracket's ends.
+
+    Where Newton would leave the bracket, or stay above twice the bracket's geometric middle
+    (a tangential start puts the regula-falsi point decades below the root, and Newton from
+    above then only halves), the middle is taken: 40 iterations at most, reached only there.
 
     A time is final once |w| ≤ 1e-10 σ and the Newton step left is below 1e-10 h: a particle
     that starts on the wall and leaves it tangentially stays within 1e-10 σ of it over a span
@@ -554,7 +558,12 @@ def _contact_time(x0, v0, u0, c, lam, h, bend, contact_radius, iterations=12):
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = t - w / rate
         ok = np.isfinite(newton) & (newton >= lo) & (newton <= hi)
-        t = np.where(final, t, np.where(ok, newton, 0.5 * (lo + hi)))
+        # the bracket can span decades (a tangential start puts the regula-falsi point far
+        # below the root, and Newton from above then only halves): its geometric middle,
+        # wherever Newton would stay above twice that, or leaves the bracket
+        middle = np.where(lo > 0, np.sqrt(lo * hi), 0.5 * (lo + hi))
+        ok &= ~((lo > 0) & (newton > 2.0 * middle))
+        t = np.where(final, t, np.where(ok, newton, middle))
         if np.all(final | (hi - lo <= 1e-12 * h)):
             break
     return np.where(close, best, hi)

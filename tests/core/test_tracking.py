@@ -119,27 +119,33 @@ def test_first_impact_against_radau(a):
     assert compared >= 5
 
 
-def test_first_contact_of_entries_on_the_wall_against_radau():
+@pytest.mark.parametrize("steps_per_radius, at_half_pi", [(16, 1e-2), (4, None)])
+def test_first_contact_of_entries_on_the_wall_against_radau(steps_per_radius, at_half_pi):
     """Entries that start on the wall (s = 1) and touch it again within a step or two, at the
-    step σ/16 of the plant scenes: against the independent solver, the first contact time
-    to 1e-4 where it falls in the first step (below ϑ = π/2: only the contact search's error,
-    measured ≤ 5e-6) and to 1 % at ϑ = π/2 (a step later: the step's own error, measured
-    ≤ 0.4 %). The search once stopped where |w| ≤ 1e-10 σ, which a particle leaving the wall
-    tangentially satisfies over a span of time, and bisected converged particles away while
-    others iterated: 7e-4 and 2 % off in these cases."""
+    step σ/16 of the plant scenes and at the coarsest allowed, σ/4: against the independent
+    solver, the first contact time to 1e-4 where it falls in the first step (below ϑ = π/2:
+    only the contact search's error, measured ≤ 5e-6 at σ/16 and 2.5e-5 at σ/4) and to 1 % at
+    ϑ = π/2 at σ/16 (a step later: the step's own error, measured ≤ 0.4 %). The search once
+    stopped where |w| ≤ 1e-10 σ, which a particle leaving the wall tangentially satisfies over
+    a span of time, and bisected converged particles away while others iterated: 7e-4 and 2 %
+    off at σ/16; a bracket spanning decades (a tangential start) then needs its geometric
+    middle, without which σ/4 was 7 % off."""
     rule = tk.EntryRule(2, 3)
     s, theta, _, _ = rule.points()
     radii = [1e-5, 6e-5, 2.3e-4]
-    res = tk.track_bend(radii, 1124.0, GAS, BEND, 25.0, rule=rule, step_length=SIGMA / 16)
+    res = tk.track_bend(radii, 1124.0, GAS, BEND, 25.0, rule=rule,
+                        step_length=SIGMA / steps_per_radius)
     compared = 0
     for i, a in enumerate(radii):
         X, Z = entry_positions(rule, a)
         for p in np.nonzero((s == 1) & (theta <= np.pi / 2 + 1e-12))[0]:
+            rel = 1e-4 if theta[p] < np.pi / 2 - 1e-12 else at_half_pi
+            if rel is None:
+                continue
             t_ref, _ = tk.first_contact_radau(a, 1124.0, GAS, BEND, 25.0, (X[p], Z[p]))
-            rel = 1e-4 if theta[p] < np.pi / 2 - 1e-12 else 1e-2
             assert res.first_contact_time[i, p] == pytest.approx(t_ref, rel=rel), (a, p)
             compared += 1
-    assert compared == 15
+    assert compared == (15 if at_half_pi else 12)
 
 
 def test_small_stokes_impact_is_the_drift_at_contact():
