@@ -78,16 +78,19 @@ def _numpydoc_warnings_to_sphinx():
 def _numpydoc_template_once():
     """numpydoc 1.x builds a jinja environment and compiles its docstring template anew for
     every documented object (about 1900 here: a quarter of the build). The same call, with
-    the template compiled once per builder; left alone where numpydoc's function is not the
-    one this replaces (another version decides for itself)."""
+    the template compiled once per builder; only on numpydoc 1.x, whose function this
+    replaces (another version is left to itself)."""
+    import numpydoc
     import numpydoc.numpydoc as nd
     from numpydoc import docscrape, docscrape_sphinx as ds
-    if nd.get_doc_object is not ds.get_doc_object:
+    if not numpydoc.__version__.startswith("1.") or nd.get_doc_object is not ds.get_doc_object:
         return
     original = ds.get_doc_object
     templates = {}
 
-    def get_doc_object(obj, what=None, doc=None, config=None, builder=None):
+    def get_doc_object(obj, what=None, doc=None, config=None, builder=None, **options):
+        if options:                  # a call this does not know: numpydoc's own
+            return original(obj, what=what, doc=doc, config=config, builder=builder, **options)
         config = {} if config is None else config
         if id(builder) not in templates:
             # numpydoc's own loader and environment, from one call that it makes itself

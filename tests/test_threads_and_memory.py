@@ -99,33 +99,36 @@ def test_blas_threads_limits_inside_and_restores_after(monkeypatch):
 _STOPPED_MID_SEND = """
 import multiprocessing, sys, time
 from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import connection
 from pathlib import Path
 from powderbreak._threads import stop_pool
 
 
-class Sending:
-    # pickled first of the result, in the worker, just before its bytes go down the pipe
-    def __init__(self, marker):
-        self.marker = marker
+def half_sends(marker):
+    # in the worker: a large result goes half-way down the pipe, then the worker waits
+    real = connection.Connection._send
 
-    def __reduce__(self):
-        Path(self.marker).touch()
-        return (str, ("",))
+    def send(self, buf, *args):
+        if len(buf) > 1_000_000:
+            real(self, buf[: len(buf) // 2], *args)
+            Path(marker).touch()
+            time.sleep(60)
+        return real(self, buf, *args)
+    connection.Connection._send = send
 
 
-def result(marker):
-    return Sending(marker), b"x" * 200_000_000     # seconds of pipe traffic
+def result():
+    return b"x" * 10_000_000
 
 
 if __name__ == "__main__":
     marker = Path(sys.argv[1])
-    pool = ProcessPoolExecutor(1)
-    future = pool.submit(result, str(marker))
+    pool = ProcessPoolExecutor(1, initializer=half_sends, initargs=(str(marker),))
+    future = pool.submit(result)
     while not marker.exists():
         time.sleep(0.001)
-    time.sleep(0.3)                                 # pickled; now being sent
     stop_pool(pool, multiprocessing.active_children())
-    print("stopped", future.done() or "running")
+    print("stopped", "done" if future.done() else "running")
 """
 
 
@@ -133,7 +136,8 @@ def test_a_pool_stopped_while_a_worker_sends_its_result_lets_the_process_end(tmp
     """A worker terminated halfway through sending a result left the executor's manager
     thread reading the rest for ever, and the interpreter waits for it at exit (an interrupted
     run hung, about one in ten kills under load). stop_pool closes this process's end of the
-    result pipe: the half message reads as end-of-file and the process ends."""
+    result pipe: the half message reads as end-of-file and the process ends. The worker here
+    sends half its result and waits, so the moment is exact, not timed."""
     import subprocess
     import sys
     script = tmp_path / "stopped.py"
@@ -141,4 +145,4 @@ def test_a_pool_stopped_while_a_worker_sends_its_result_lets_the_process_end(tmp
     done = subprocess.run([sys.executable, str(script), str(tmp_path / "started")],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr[-2000:]
-    assert "stopped" in done.stdout
+    assert "stopped running" in done.stdout           # it was stopped with half a result sent

@@ -523,10 +523,10 @@ def collision_statistics(radii, relative: RelativeSpeeds, density, critical_ener
         s, ws = 0.5 * (s + 1.0), 0.5 * ws
         integral = model.probability(received[..., None] * (1.0 - s), ec_s[..., None],
                                      mass_i[..., None], size_i[..., None]) @ ws
-    with np.errstate(divide="ignore", invalid="ignore"):
-        per_weight = np.where(total > 0, 1.0 / np.where(total > 0, total, 1.0), 0.0)
-    breakage = per_pair(weight * integral) * per_weight
-    rms = per_pair(weight * w * w) * per_weight
+    def per_weight(x):           # the weighted mean per pair, 0 for a pair without weight
+        return np.divide(x, total, out=np.zeros_like(total), where=total > 0)
+    breakage = per_weight(per_pair(weight * integral))
+    rms = per_weight(per_pair(weight * w * w))
     return CollisionStatistics(a, K, 0.5 * m_star * rms, f, breakage)
 
 

@@ -344,7 +344,7 @@ _ROS_B_ROW, _ROS_ERROR_ROW = np.array(_ROS_B), np.array(_ROS_ERROR)
 
 
 #: the rates in W are floored here (1/s): a W-method keeps its order for any W, and the floor
-#: keeps 1/(hγS) finite in the column-scaled stage matrix
+#: keeps 1/(hγS) finite in the column-scaled stage matrix (hγS itself floored at 1e-300)
 _W_FLOOR = 1e-100
 _ROS_ALPHA_ROWS = tuple(np.array(a) for a in _ROS_ALPHA)
 _ROS_COUPLING_ROWS = tuple(np.array(g) for g in _ROS_COUPLING)
@@ -362,16 +362,18 @@ def _rosenbrock_step(gain, rate, y, S, f0, h, A, trtrs, transfer):
     rate at each stage, (stages, n) (–, –, 1/s)."""
     n = len(y)
     s = np.maximum(S, _W_FLOOR)
-    A.flat[::n + 1] = 1.0 / ((h * _ROS_GAMMA) * s) - gain.diagonal()
+    # the columns' scales hγs, floored too: a step below 1e-200 s keeps the diagonal finite
+    c = np.maximum((h * _ROS_GAMMA) * s, 1e-300)
+    A.flat[::n + 1] = 1.0 / c - gain.diagonal()
     AT = A.T        # Fortran order: A z = r is solved as (Aᵀ)ᵀ z = r without a copy
-    scale = 1.0 / (_ROS_GAMMA * s)
+    scale = h / c                   # M k = h r is A (c ∘ k) = h r: k = (h / c) ∘ A⁻¹ r
     K, rates = np.empty((len(_ROS_B), n)), np.empty((len(_ROS_B), n))
     rates[0] = S
     for i, (alpha, gamma) in enumerate(zip(_ROS_ALPHA_ROWS, _ROS_COUPLING_ROWS)):
         if i:
             Y = y + alpha @ K[:i]
             rates[i] = SY = rate(Y)
-            r = transfer(SY * Y + S * (gamma @ K[:i]))
+            r = transfer(SY * Y + s * (gamma @ K[:i]))     # W c with the W of the matrix
         else:
             r = f0
         K[i] = trtrs(AT, r, lower=1, trans=1)[0]

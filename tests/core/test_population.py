@@ -214,6 +214,20 @@ def test_rosenbrock_with_rates_zero_or_vanishing_on_the_small_bins():
     assert np.all(ros.number[-1][still] > n0[still])      # fragments arrive there
 
 
+def test_rosenbrock_through_a_segment_of_1e_250_seconds():
+    """hγS far below any double's reciprocal (a 1e-250 s segment, bins with rate 0): the stage
+    matrix's scales are floored at 1e-300, no overflow warning (the suite makes warnings
+    errors), and the line after it is the line without it, to 1e-9."""
+    edges, x = grid(20)
+    S = np.where(x > 1, x, 0.0)
+    n0 = exponential_start(edges)
+    with_it = pb.integrate(x, n0, pb.binary_uniform(), lambda k, N: S,
+                           [("tiny", 1e-250), ("a", 0.5)])
+    without = pb.integrate(x, n0, pb.binary_uniform(), lambda k, N: S, [("a", 0.5)])
+    assert np.abs(with_it.number[-1] - without.number[-1]).max() < 1e-9 * n0.max()
+    np.testing.assert_allclose(with_it.number[1], n0, rtol=1e-15)
+
+
 def test_integrate_refuses_an_unknown_method_and_reports_a_step_limit():
     edges, x = grid(20)
     n0 = exponential_start(edges)

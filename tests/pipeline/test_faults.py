@@ -72,7 +72,11 @@ def _moments(out: Path, cache: Path):
 
     def report_being_written():
         prefix = f".{out.name}.tmp-"
-        return lambda: any(p.name.startswith(prefix) for p in out.parent.iterdir())
+
+        def folders():
+            return {p.name for p in out.parent.iterdir() if p.name.startswith(prefix)}
+        before = folders()          # one a killed attempt left is not this run's
+        return lambda: bool(folders() - before)
 
     def exchanged():
         inode = out.stat().st_ino

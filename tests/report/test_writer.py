@@ -130,11 +130,43 @@ def test_ctrl_c_in_the_clean_up_says_the_new_report_is_written(tmp_path, monkeyp
     assert (target / "summary.json").read_text() == "new"
 
 
-def test_the_interrupt_messages(capsys):
+def test_the_interrupt_messages(capsys, monkeypatch, tmp_path):
+    """Before any report of the command is in place, the previous one is left; after it (the
+    exception says so, or the writer's record does: a Ctrl-C while the summary prints), the
+    new one is complete."""
     from powderbreak.cli import _interrupted
     from powderbreak.errors import InterruptedAfterWriting
+    from powderbreak.report import writer
+    monkeypatch.setattr(writer, "REPLACED", [])
     assert _interrupted(KeyboardInterrupt()) == 130
     assert "previous report is left as it was" in capsys.readouterr().err
     assert _interrupted(InterruptedAfterWriting("reports/x")) == 130
     err = capsys.readouterr().err
     assert "reports/x holds the new report, complete" in err and "previous" not in err
+    with writer.atomic_directory(tmp_path / "out") as tmp:
+        (tmp / "summary.json").write_text("{}")
+    assert writer.REPLACED == [str(tmp_path / "out")]
+    assert _interrupted(KeyboardInterrupt()) == 130
+    assert f"{tmp_path / 'out'} holds the new report, complete" in capsys.readouterr().err
+
+
+def test_a_ctrl_c_inside_the_replacement_is_raised_after_it():
+    """The replacement and its record are one step: a SIGINT that arrives inside is raised
+    as the block ends, with numpy's threads running (a signal mask lets them take it, and
+    Python raised it inside the block at the next release of the lock: the sleep here)."""
+    import os
+    import signal
+    import time
+    from powderbreak.report.writer import _interrupts_deferred
+    np.ones((300, 300)) @ np.ones((300, 300))          # BLAS threads started
+    inside = []
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with _interrupts_deferred():
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)
+                inside.append("finished")
+    finally:
+        signal.signal(signal.SIGINT, before)
+    assert inside == ["finished"]

@@ -80,14 +80,22 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
     from .._memory import small_pages
+    writer = sys.modules.get("powderbreak.report.writer")
+    if writer is not None:
+        writer.REPLACED.clear()          # what this command writes, not an earlier one
     with _watch_interrupts() as interrupted, small_pages():
         return _main(argv, debug, interrupted)
 
 
 def _interrupted(exc=None) -> int:
+    """The interrupt's message: whether a report of this command was already in place."""
     from ..errors import InterruptedAfterWriting
+    writer = sys.modules.get("powderbreak.report.writer")
+    written = writer.REPLACED[-1] if writer is not None and writer.REPLACED else None
     if isinstance(exc, InterruptedAfterWriting):
-        print(f"powderbreak: interrupted after the report was written; {exc.target} holds the "
+        written = exc.target
+    if written is not None:
+        print(f"powderbreak: interrupted after the report was written; {written} holds the "
               "new report, complete", file=sys.stderr)
     else:
         print("powderbreak: interrupted; the previous report is left as it was",

@@ -55,15 +55,6 @@ def execute(args) -> int:
     result = run_scene(scene, out_dir=args.out, use_cache=not args.no_cache,
                        cache_dir=args.cache_dir, progress=not args.quiet, jobs=args.jobs,
                        convergence=args.convergence)
-    try:
-        return _summarise(scene, result)
-    except KeyboardInterrupt:
-        from ..errors import InterruptedAfterWriting
-        raise InterruptedAfterWriting(result.out_dir) from None
-
-
-def _summarise(scene, result) -> int:
-    """The run's one-line summary, its warnings and failed checks (stderr); the exit code."""
     n_cached = sum(result.cached.values())
     total = result.wall_seconds
     sweep = f", a sweep of {len(result.sweep.rows)} variants" if result.sweep is not None else ""

@@ -130,6 +130,11 @@ def _clean_stale(target: Path) -> None:
         shutil.rmtree(p, ignore_errors=True)
 
 
+#: the report folders this process has replaced, in order: what an interrupted command tells
+#: its user (the command line clears it as each command starts)
+REPLACED: list = []
+
+
 @contextlib.contextmanager
 def atomic_directory(target: Path):
     """Yield a temporary folder that replaces ``target`` only if the block succeeds; on any
@@ -163,20 +168,27 @@ def atomic_directory(target: Path):
     try:
         with _interrupts_deferred():       # the replacement and its record are one step
             written = target.is_dir() and exchange(tmp, target)
+            if written:
+                REPLACED.append(str(target))
         if written:
             shutil.rmtree(tmp, ignore_errors=True)          # now holds the previous report
             return
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-{os.getpid()}-",
                                         dir=target.parent))
-            os.replace(target, old / "previous")
-        with _interrupts_deferred():
+        with _interrupts_deferred():       # both renames: never a moment without a report
+            if old is not None:
+                os.replace(target, old / "previous")
             os.replace(tmp, target)
             written = True
+            REPLACED.append(str(target))
     except KeyboardInterrupt:
         if written:       # in the clean-up: the new report is complete, and the message says so
             from ..errors import InterruptedAfterWriting
             raise InterruptedAfterWriting(target) from None
+        shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)          # still empty: nothing was moved
         raise
     except OSError as exc:
         if old is not None and (old / "previous").exists() and not target.exists():
@@ -196,19 +208,27 @@ def atomic_directory(target: Path):
 
 @contextlib.contextmanager
 def _interrupts_deferred():
-    """SIGINT held back (POSIX, main thread) for the block and delivered after it, so that a
-    Ctrl-C cannot fall between replacing the report and recording that it was replaced."""
+    """SIGINT held back for the block and delivered after it, so that a Ctrl-C cannot fall
+    between replacing the report and recording that it was replaced. In the main thread,
+    Python's handler is swapped for one that only records the signal; a signal mask would not
+    do, since numpy's BLAS threads take the process-wide signal and Python then raises it in
+    the main thread at its next chance, inside the block."""
     import signal
     import threading
-    if not hasattr(signal, "pthread_sigmask") or \
-            threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        signal.signal(signal.SIGINT, previous)
+        if caught:
+            if callable(previous):
+                previous(signal.SIGINT, None)
+            elif previous == signal.SIG_DFL:
+                signal.raise_signal(signal.SIGINT)
 
 
 def _jsonable(value):
