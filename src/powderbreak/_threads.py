@@ -107,3 +107,21 @@ def stop_pool(pool, workers) -> None:
     if writer is not None:          # CPython's executor; another keeps its own counsel
         with contextlib.suppress(OSError):
             writer.close()
+
+
+@contextlib.contextmanager
+def process_pool(workers: int):
+    """A ``ProcessPoolExecutor`` of powderbreak's workers (:func:`pool_worker_setup`) for the
+    block: shut down when the block ends, and on an error or Ctrl-C stopped at once
+    (:func:`stop_pool`) instead of running what is still queued, which the executor's own
+    shutdown would do first (an interrupted sweep went on through its variants)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    before = set(multiprocessing.active_children())
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_setup)
+    try:
+        yield pool
+    except BaseException:
+        stop_pool(pool, set(multiprocessing.active_children()) - before)
+        raise
+    pool.shutdown()

@@ -86,3 +86,32 @@ def test_sweep_command_uses_the_scene_table(tmp_path, monkeypatch):
                               "bulk_density.bulk_density_change_percent (%)")
     assert len(text) == 3 and (tmp_path / "out" / "sweep.png").is_file()
     assert main(["sweep", str(path), "--vary", "nonsense"]) == 2
+
+
+@pytest.mark.slow
+def test_an_interrupted_sweep_stops_its_queued_variants(tmp_path):
+    """SIGINT to the sweep's own process (from a job manager; a terminal's Ctrl-C reaches the
+    workers too): its pool stops at once. The executor's own shutdown first ran every variant
+    still queued, so the interrupted sweep went on to the end."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    speeds = ", ".join(f"{v:.1f}" for v in range(8, 32, 2))          # 12 variants
+    scene = tmp_path / "many.toml"
+    scene.write_text(light_line(extra="[sweep]\nvary = { \"parameters.conditions.particle_speed\""
+                                      f" = [{speeds}] }}\noutputs = [\"bulk_density.bulk_density"
+                                      "_change\"]\n"), encoding="utf-8")
+    cache = tmp_path / "cache"
+    proc = subprocess.Popen([sys.executable, "-m", "powderbreak", "sweep", str(scene), "--jobs",
+                             "2", "--out", str(tmp_path / "out"), "--cache-dir", str(cache),
+                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    end = time.monotonic() + 120
+    while not list(cache.glob("bulk_density-*.pkl")) and proc.poll() is None:
+        assert time.monotonic() < end, "no variant finished"
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT)                     # one variant done, the rest queued
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()[-2000:]
+    assert len(list(cache.glob("bulk_density-*.pkl"))) <= 6
+    assert not (tmp_path / "out").exists()

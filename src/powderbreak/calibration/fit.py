@@ -323,19 +323,14 @@ def _bootstrap(campaign, trials, names, x0, replicates, jobs, executor, seed, ca
             sol, _, _ = _solve([models[n] for n in chosen], campaign, names, x0)
             xs.append(sol.x)
     else:
-        from concurrent.futures import ProcessPoolExecutor
+        import contextlib
 
-        from .._threads import pool_worker_setup
-        own = executor is None
-        pool = (ProcessPoolExecutor(max_workers=jobs, initializer=pool_worker_setup) if own
-                else executor)
-        try:
+        from .._threads import process_pool
+        with (process_pool(jobs) if executor is None
+              else contextlib.nullcontext(executor)) as pool:
             futures = [pool.submit(_bootstrap_replicate, (campaign, c, names, x0, cache_dir))
                        for c in draws]
             xs = [f.result() for f in progress(futures, desc="bootstrap", unit="fit")]
-        finally:
-            if own:
-                pool.shutdown()
     xs = np.array(xs)
     return {n: (float(np.std(xs[:, i], ddof=1)), float(np.exp(np.quantile(xs[:, i], 0.16))),
                 float(np.exp(np.quantile(xs[:, i], 0.84)))) for i, n in enumerate(names)}

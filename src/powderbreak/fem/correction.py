@@ -229,9 +229,7 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGTHS,
 
 
 def _build_table(poisson, walls, strengths, criteria, order, progress, radius_ratios, workers):
-    from concurrent.futures import ProcessPoolExecutor
-
-    from .._threads import auto_workers, pool_worker_setup
+    from .._threads import auto_workers, process_pool
     if workers == "auto":
         workers = auto_workers(len(walls) * len(radius_ratios))
     fields = any(c != "pressure" for c in criteria)
@@ -242,7 +240,7 @@ def _build_table(poisson, walls, strengths, criteria, order, progress, radius_ra
     jobs = [(t, q, tuple(strengths), poisson, order, fields, (here.directory, here.enabled))
             for _, t, _, q in cases]
     if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_setup) as pool:
+        with process_pool(workers) as pool:
             curves_list = list(progress(pool.map(_curve, jobs), total=len(jobs),
                                         desc="correction table", unit="curve"))
     else:

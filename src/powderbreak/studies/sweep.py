@@ -10,6 +10,7 @@ them; a variant that fails is reported with its error and does not stop the othe
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
 import itertools
@@ -17,13 +18,13 @@ import math
 import os
 import re
 import traceback
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from .._threads import pool_worker_setup
+from .._threads import process_pool
 from ..errors import PowderbreakError, SceneError
 from ..scenes import scene_from_data
 
@@ -179,11 +180,9 @@ def run_sweep(scene, vary: dict, outputs, *, jobs=1, executor=None, cache_dir=No
             run_scene(scene_s, cache_dir=cache_dir, progress=False, write=False,
                       use_cache=use_cache)
     result = SweepResult(tuple(vary), outputs, shared_stages=tuple(sorted({n for n, _ in shared})))
-    own = executor is None
-    if own:
-        executor = (ProcessPoolExecutor(max_workers=jobs, initializer=pool_worker_setup)
-                    if jobs > 1 else None)
-    try:
+    pool = (process_pool(jobs) if executor is None and jobs > 1
+            else contextlib.nullcontext(executor))
+    with pool as executor:
         if executor is None:
             rows = [_run_variant(v.scene.raw, v.index, v.assignments, outputs, cache_dir,
                                  use_cache)
@@ -193,9 +192,6 @@ def run_sweep(scene, vary: dict, outputs, *, jobs=1, executor=None, cache_dir=No
                                        outputs, cache_dir, use_cache) for v in variants]
             rows = [f.result() for f in progress(as_completed(futures), total=len(futures),
                                                  desc="sweep", unit="variant")]
-    finally:
-        if own and executor is not None:
-            executor.shutdown()
     result.rows = sorted(rows, key=lambda r: r["variant"])
     return result
 
