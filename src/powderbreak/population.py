@@ -357,8 +357,8 @@ def _rosenbrock_step(gain, rate, y, S, f0, h, A, trtrs, transfer):
     ``transfer(v)`` the product G v (on G's upper triangle: :func:`_triangular_product`). The stage
     matrix is taken column-scaled, I − hγ G diag(S) = (diag(1/(hγS)) − G) diag(hγS), so a step
     only rewrites A's diagonal (O(n), where forming the matrix is O(n²)) and each stage is
-    k = A⁻¹ r / (γS): one triangular solve, as componentwise backward stable as the unscaled
-    one. W c and f share one product with G per stage. Returns y₁, the error estimate and the
+    k = (h / c) ∘ A⁻¹ r with c = hγS: one triangular solve, as componentwise backward stable as
+    the unscaled one. W c and f share one product with G per stage. Returns y₁, the error estimate and the
     rate at each stage, (stages, n) (–, –, 1/s)."""
     n = len(y)
     s = np.maximum(S, _W_FLOOR)

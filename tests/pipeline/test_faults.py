@@ -64,19 +64,17 @@ def _moments(out: Path, cache: Path):
             return lambda: time.monotonic() - start >= seconds
         return arm
 
-    def new_entry(figures):
+    def appears(names):
+        """A name that ``names()`` lists and did not list as the run started (a leftover of
+        an earlier, killed attempt is not this run's)."""
         def arm():
-            before = _entries(cache, figures)
-            return lambda: bool(_entries(cache, figures) - before)
+            before = names()
+            return lambda: bool(names() - before)
         return arm
 
-    def report_being_written():
+    def report_folders():
         prefix = f".{out.name}.tmp-"
-
-        def folders():
-            return {p.name for p in out.parent.iterdir() if p.name.startswith(prefix)}
-        before = folders()          # one a killed attempt left is not this run's
-        return lambda: bool(folders() - before)
+        return {p.name for p in out.parent.iterdir() if p.name.startswith(prefix)}
 
     def exchanged():
         inode = out.stat().st_ino
@@ -87,8 +85,9 @@ def _moments(out: Path, cache: Path):
             except FileNotFoundError:
                 return False
         return done
-    return [("imports", after(0.3)), ("stages", new_entry(False)), ("figures", new_entry(True)),
-            ("report writing", report_being_written), ("after the exchange", exchanged)]
+    return [("imports", after(0.3)), ("stages", appears(lambda: _entries(cache, False))),
+            ("figures", appears(lambda: _entries(cache, True))),
+            ("report writing", appears(report_folders)), ("after the exchange", exchanged)]
 
 
 def _wait(proc, condition, timeout=60.0) -> bool:

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-import multiprocessing
 import time
 import warnings
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._threads import auto_workers, pool_worker_setup, stop_pool
+from .._threads import auto_workers, process_pool
 from ..cache import using_cache
 from ..errors import ParameterError
 from .cache import ResultCache, cache_key
@@ -200,7 +200,6 @@ class _StageTasks:
         chain of work); a stage's figures are a task of their own, so the stages that need
         its result start while they render."""
         outputs, waiting, running, pending, pool, done = {}, list(self.plan.order), {}, [], None, {}
-        before = set(multiprocessing.active_children())
         figure_rank = 0.5                     # leaves: nothing waits for a figure
 
         def result_in(name, part):
@@ -225,7 +224,7 @@ class _StageTasks:
         def finish(kind, name, value):
             return result_in(name, value) if kind == "result" else figures_in(name, value)
 
-        try:
+        with contextlib.ExitStack() as pools:
             while waiting or running or pending:
                 for name in [n for n in waiting
                              if all(r in outputs for r in self.plan.requires[n])]:
@@ -248,9 +247,8 @@ class _StageTasks:
                             yield finished
                         break                 # new outputs: look at the waiting stages again
                     _, kind, name, args = pending.pop(0)
-                    if pool is None:
-                        pool = ProcessPoolExecutor(max_workers=self.workers,
-                                                   initializer=pool_worker_setup)
+                    if pool is None:      # stopped at once on an error or Ctrl-C
+                        pool = pools.enter_context(process_pool(self.workers))
                     if kind == "result":
                         stage, ctx, key = args
                         args = (stage, dataclasses.replace(ctx, progress=_quiet), key)
@@ -262,13 +260,6 @@ class _StageTasks:
                         kind, name = running.pop(future)
                         if (finished := finish(kind, name, future.result())) is not None:
                             yield finished
-        except BaseException:
-            # an error or Ctrl-C: stop the stages still running now, not when they finish
-            if pool is not None:
-                stop_pool(pool, set(multiprocessing.active_children()) - before)
-            raise
-        if pool is not None:
-            pool.shutdown()
 
 
 def _result_task(stage, ctx: StageContext, key, compute=True) -> _Outcome | None:

@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import __version__
 from .._files import exchange, pid_alive
-from ..errors import ParameterError
+from ..errors import InterruptedAfterWriting, ParameterError
 from ..parameters import flatten
 from .document import (Bullets, FigureBlock, Heading, Links, Paragraph, TableBlock, to_html,
                        to_markdown)
@@ -184,7 +184,6 @@ def atomic_directory(target: Path):
             REPLACED.append(str(target))
     except KeyboardInterrupt:
         if written:       # in the clean-up: the new report is complete, and the message says so
-            from ..errors import InterruptedAfterWriting
             raise InterruptedAfterWriting(target) from None
         shutil.rmtree(tmp, ignore_errors=True)
         if old is not None:
@@ -202,7 +201,6 @@ def atomic_directory(target: Path):
         try:
             shutil.rmtree(old, ignore_errors=True)
         except KeyboardInterrupt:
-            from ..errors import InterruptedAfterWriting
             raise InterruptedAfterWriting(target) from None
 
 
