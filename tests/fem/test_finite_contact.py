@@ -175,3 +175,64 @@ def test_the_thin_shell_limit_of_the_tension_is_the_shell_bending_stress(t):
         assert tension[below] >= 0.99 * tension[peak]
         theory = shell_bending_stress(lv.force, lv.contact_radius, t, 1.0, NU)
         assert 0.85 < tension[below] / theory < 1.0
+
+
+def test_a_curve_until_the_ring_ends_at_the_onset_bisected():
+    """until="ring" ends the path where the contact turns into a ring, the onset bisected
+    between its two converged levels to 1/64 of the step: the last level is a ring, the one
+    before a disc, within 2 % of it in approach (measured 0.3 %; an undivided step is 30-50 %), and
+    ``stopped`` says so."""
+    problem = sphere_against_plane((0.05, 0.15, 0.35), 0.05, NU, elements_per_contact=4)
+    with pytest.warns(ValidityWarning, match="ring"):
+        path = problem.solve(np.geomspace(2e-3, 0.1, 5), fields=False, until="ring")
+    last, before = path.levels[-1], path.levels[-2]
+    assert last.ring and not before.ring
+    assert last.approach - before.approach < 0.02 * last.approach
+    assert "ring" in path.stopped and f"{last.approach:.4g}" in path.stopped
+
+
+def test_the_ring_onset_does_not_move_with_the_load_steps():
+    """The energy where a shell's contact turns into a ring (the cap of the thin walls'
+    correction, §10) is a property of the shell, not of the step sequence: a path of steps
+    capped at 2e-3 a ends within 1 % of the default one in energy (measured 0.2 %; without
+    the bisection the ring is found up to a whole doubled step late, 30–50 % in energy)."""
+    problem = sphere_against_plane((0.05, 0.15, 0.35), 0.05, NU, elements_per_contact=4)
+    ends = []
+    for options in ({}, {"max_step": 2e-3}):
+        with pytest.warns(ValidityWarning, match="ring"):
+            path = problem.solve(np.geomspace(2e-3, 0.2, 5), fields=False, until="ring",
+                                 **options)
+        ends.append(path.levels[-1].energy)
+    assert abs(ends[1] / ends[0] - 1) < 0.01
+
+
+def test_the_tension_includes_the_inner_wall_under_a_wide_contact():
+    """A shell of t/a = 0.2 pressed until a_c/a ≈ 0.15 (1.5 a_c > t): its largest tension is
+    on the inner wall under the load, within a_c of the pole; the level's tension is at least
+    the inner wall's largest nodal σ1 from the stress field itself (measured 1.009 of it;
+    a criterion that leaves out a disc of 1.5 a_c about the pole reads 0.67 of it)."""
+    t = 0.2
+    problem = sphere_against_plane((0.05, 0.15, 0.35), t, NU, elements_per_contact=4)
+    lv = problem.solve(np.geomspace(2e-3, 0.05, 4)).levels[-1]
+    assert 1.5 * lv.contact_radius > t
+    x = problem.body.scalar_basis.doflocs
+    inner = np.abs(np.hypot(*x) - (1 - t)) < 1e-5
+    inner_wall = problem.cauchy(lv.u).principal()[inner, 0].max()
+    assert lv.tension >= inner_wall > 0
+
+
+@pytest.mark.parametrize("order, tolerance", [(2, 0.02), (1, 0.05)])
+def test_the_node_wise_peak_pressure_is_the_edge_resolved_one(order, tolerance):
+    """The node-wise peak pressure (the fallback of a ring contact) is a node's force over
+    its consistent tributary area, for P1 summed over both facets of each vertex: on a solid
+    sphere at z = 0.01 a it is the edge-resolved p0 within 2 % (P2, measured −1.0 %) and 5 %
+    (P1, measured +3.8 %; one facet's share alone doubles it)."""
+    from powderbreak.fem.newton import continuation
+    problem = sphere_against_plane((0.05, 0.15), None, NU, order=order, elements_per_contact=6)
+    steps = []
+    continuation(problem.body, problem.constraints, [0.01], on_step=steps.append)
+    step = steps[-1]
+    result = step.result
+    nodal = problem._peak_pressure(result.u, result.contact_forces(step.constraints),
+                                   result.active)
+    assert abs(nodal / problem.level(step, fields=False).peak_pressure - 1) < tolerance

@@ -87,6 +87,18 @@ class LoadCurve:
 #: recovered field smears, inside the zone graded with the contact (meshes.py, k = 3).
 EDGE_WINDOW = (1.5, 3.0)
 
+#: Radius, in units of a_c, of the zone about the contact-edge ring (r = a_c on the surface)
+#: whose nodal σ1 is left to the edge fit: the cusp's smear spans about two elements (a_c/8
+#: to a_c/4 each), and no more is cut so that a shell's inner wall under the load, within
+#: a_c of the pole, always counts.
+EDGE_ZONE = 0.5
+
+
+def outside_edge_zone(points, contact_radius, top):
+    """Mask of the points (2, n) (r, z) farther than ``EDGE_ZONE`` a_c from the contact-edge
+    ring (a_c, ``top``): where the recovered σ1 is read as it is (nondimensional, units of a)."""
+    return np.hypot(points[0] - contact_radius, points[1] - top) > EDGE_ZONE * contact_radius
+
 
 def edge_tension(solution, contact_radius, body):
     """Principal tension at the contact edge, from the surface field outside it.
@@ -123,8 +135,8 @@ def edge_tension(solution, contact_radius, body):
 def _field_maxima(problem, states, bodies=(1,)):
     """Largest von Mises and principal tension over the given bodies at each load step (body 1
     by default: the particle whose failure is sought). The tension is the larger of the
-    contact-edge value (:func:`edge_tension`) and the largest nodal σ1 away from the edge
-    zone (inner wall, interior). The steps' fields come from one block solve."""
+    contact-edge value (:func:`edge_tension`) and the largest nodal σ1 outside the edge
+    zone (:func:`outside_edge_zone`: inner wall, interior, the contact's centre). The steps' fields come from one block solve."""
     vm, s1 = np.zeros(len(states)), np.full(len(states), -np.inf)
     for body in bodies:
         contact_body = problem.body1 if body == 1 else problem.body2
@@ -132,7 +144,7 @@ def _field_maxima(problem, states, bodies=(1,)):
             s = sol.nodal_field()
             vm[k] = max(vm[k], float(s.von_mises().max()))
             x = sol.problem.scalar_basis.doflocs
-            away = np.hypot(x[0], x[1] - 1.0) > EDGE_WINDOW[0] * state.contact_radius
+            away = outside_edge_zone(x, state.contact_radius, 1.0)
             s1[k] = max(s1[k], float(s.principal()[away, 0].max()),
                         edge_tension(sol, state.contact_radius, contact_body))
     return vm, s1

@@ -45,11 +45,16 @@ from .._validate import check_choice, check_real
 from ..errors import ConvergenceError, ParameterError, ValidityWarning
 from ..hertz import AxisymmetricStress
 from .contact import PRESSURE_TERMS
-from .energy import EDGE_WINDOW, LoadCurve
+from .energy import EDGE_WINDOW, LoadCurve, outside_edge_zone
 from .finite_strain import FiniteStrainBody
 from .hyperelastic import Hyperelastic, neo_hookean
 from .meshes import SphereMesh, sphere_section
 from .newton import RTOL, Constraints, Step, continuation
+
+#: Gap, as a fraction of the approach, above which a node inside the contact counts as lifted
+#: off the plane (a ring): far above the round-off at which a flattened cap's inactive nodes
+#: sit (1e-7 of it), far below any gap that changes the force.
+RING_GAP = 1e-5
 
 
 @dataclass(frozen=True)
@@ -260,14 +265,17 @@ class PlaneContact:
         steps: list[Step] = []
         stats: dict = {}
         stopped = None
-        stop = (lambda step: self._is_ring(step.result.active)) if until == "ring" else None
+        stop = (lambda step: self._is_ring(step.result.u, step.result.active, step.constraints)) if until == "ring" else None
         with blas_threads(1):
             try:
                 continuation(self.body, self.constraints, z,
                              rtol=RTOL if rtol is None else rtol, on_step=steps.append,
                              stop=stop, stats=stats, **options)
                 if "stopped_at" in stats:
-                    stopped = (f"the contact became a ring at z_p/a = {stats['stopped_at']:.4g} "
+                    if len(steps) > 1:
+                        steps[-2:] = self._ring_onset(steps[-2], steps[-1],
+                                                      RTOL if rtol is None else rtol, stats)
+                    stopped = (f"the contact became a ring at z_p/a = {steps[-1].parameter:.4g} "
                                "(the shell turned inward)")
             except ConvergenceError as exc:
                 if not partial or not steps:
@@ -281,6 +289,28 @@ class PlaneContact:
                           "plane): the axisymmetric model follows it, but a real shell may "
                           "buckle out of symmetry first", ValidityWarning, stacklevel=2)
         return ContactPath(tuple(levels), targets, stats, stopped)
+
+    def _ring_onset(self, disc: Step, ring: Step, rtol, stats, halvings=6) -> list:
+        """The levels either side of where the contact turns into a ring, the interval
+        between two converged levels halved ``halvings`` times (each a Newton solve from the
+        interpolated state): the onset to 1/64 of the step, so that a curve ending there does
+        not move with the step sequence."""
+        from .newton import _Factorizer, newton
+        factorize = _Factorizer(self.body)
+        for _ in range(halvings):
+            t = 0.5 * (disc.parameter + ring.parameter)
+            c = self.constraints(t)
+            start = 0.5 * (disc.result.u + ring.result.u)
+            res = newton(self.body, start, c, disc.result.active, rtol=rtol,
+                         factorize=factorize, stats=stats)
+            if not res.converged:
+                break
+            middle = Step(t, res, c)
+            if self._is_ring(res.u, res.active, c):
+                ring = middle
+            else:
+                disc = middle
+        return [disc, ring]
 
     def level(self, step: Step, fields=True) -> ContactLevel:
         """The contact quantities of one converged Newton level: the node-wise solution,
@@ -404,18 +434,25 @@ class PlaneContact:
         r = self.reference[0] + np.where(self.r_dofs >= 0, u[np.maximum(self.r_dofs, 0)], 0.0)
         return r, self.reference[1] + u[self.z_dofs]
 
-    @staticmethod
-    def _is_ring(active) -> bool:
-        """Whether a node-wise active set (sorted from the pole) is not a disc about it."""
+    def _is_ring(self, u, active, c) -> bool:
+        """Whether a node-wise contact (sorted from the pole) is not a disc about it: some
+        node between the pole and the outermost node in contact stands off the plane by
+        more than :data:`RING_GAP` of the approach (a flattened cap's inactive nodes sit at
+        round-off, 1e-7 of it)."""
         idx = np.nonzero(active)[0]
-        return bool(idx.size) and (not active[0] or bool(np.any(np.diff(idx) > 1)))
+        if not idx.size:
+            return False
+        inside = np.arange(idx.max() + 1)
+        gap = c.upper[inside] - u[self.z_dofs[inside]]
+        approach = 1.0 - self.reference[1][0] - c.upper[0]
+        return bool(np.any(gap[~active[inside]] > RING_GAP * approach))
 
     def _contact_radius(self, u, active, c):
         if not active.any():
             return 0.0, False
         r, _ = self.current_surface(u)
         idx = np.nonzero(active)[0]
-        ring = self._is_ring(active)
+        ring = self._is_ring(u, active, c)
         k = int(idx.max())
         if k + 2 >= len(r):
             raise ParameterError("the contact reaches the equator of the section")
@@ -429,31 +466,34 @@ class PlaneContact:
 
     def _peak_pressure(self, u, mu, active):
         """The largest contact pressure of a node-wise level (the fallback where the
-        edge-resolved step does not apply, e.g. a ring contact): each facet in contact's
-        midside force over its consistent tributary area ∫ N_mid 2πr dr in the current
-        configuration (P2; the vertices' shares alternate and vanish at the pole, where 2πr
-        does; for P1 the vertices' own). On a solid sphere at a_c/a = 0.04–0.1 it is 1.7–0.5 %
-        below the edge-resolved p0: the midside sits off the axis."""
+        edge-resolved step does not apply, e.g. a ring contact): a node's force over its
+        consistent tributary area ∫ N 2πr dr in the current configuration, for P2 the
+        midside nodes of the facets in contact (the vertices' shares alternate and vanish at
+        the pole, where 2πr does), for P1 the vertices in contact, each summed over both of
+        its facets. On a solid sphere at a_c/a = 0.04–0.1 it is 1.7–0.5 % below the
+        edge-resolved p0 (P2: the midside sits off the axis)."""
         if not active.any():
             return 0.0
         r, _ = self.current_surface(u)
-        f = self.facets[active[self.facets[:, 0]] & active[self.facets[:, 1]]]
-        if len(f) == 0:
-            f = self.facets[active[self.facets[:, 0]] | active[self.facets[:, 1]]]
         g, w = np.polynomial.legendre.leggauss(6)
         t, w = 0.5 * (g + 1.0), 0.5 * w
         if self.order == 2:
+            f = self.facets[active[self.facets[:, 0]] & active[self.facets[:, 1]]]
+            if len(f) == 0:
+                f = self.facets[active[self.facets[:, 0]] | active[self.facets[:, 1]]]
             N = np.stack([(1 - t) * (1 - 2 * t), t * (2 * t - 1), 4 * t * (1 - t)])
             dN = np.stack([4 * t - 3, 4 * t - 1, 4 - 8 * t])
-            loc = f
-            node, weight = f[:, 2], 2
+            rq, dr = r[f] @ N, np.abs(r[f] @ dN)
+            node, area = f[:, 2], (N[2] * 2 * np.pi * rq * dr * w).sum(axis=1)
         else:
+            f = self.facets[:, :2]
             N, dN = np.stack([1 - t, t]), np.stack([-np.ones_like(t), np.ones_like(t)])
-            loc = f[:, :2]
-            node, weight = f[:, 0], 0
-        rq = r[loc] @ N                                    # (facets, points)
-        dr = np.abs(r[loc] @ dN)
-        area = (N[weight] * 2 * np.pi * rq * dr * w).sum(axis=1)
+            rq, dr = r[f] @ N, np.abs(r[f] @ dN)
+            share = np.stack([(N[j] * 2 * np.pi * rq * dr * w).sum(axis=1) for j in (0, 1)], 1)
+            area = np.zeros(len(r))
+            np.add.at(area, f, share)
+            node = np.nonzero(active)[0]
+            area = area[node]
         return float(np.max(mu[node] / np.where(area > 0, area, np.inf)))
 
     def vtu_bytes(self, level: ContactLevel, *, radius: float, young_modulus: float) -> bytes:
@@ -470,12 +510,14 @@ class PlaneContact:
         return AxisymmetricStress(sr, st, sz, trz)
 
     def _field_maxima(self, u, radius):
-        """(largest von Mises, largest principal tension) of a level (units of E)."""
+        """(largest von Mises, largest principal tension) of a level (units of E): the
+        tension the larger of the edge fit and the nodal σ1 outside the edge zone, which
+        includes a shell's inner wall under the load however wide the contact."""
         s = self.cauchy(u)
         vm = float(s.von_mises().max())
         sb = self.body.scalar_basis
         x = sb.doflocs + self.body.nodal_displacement(u)
-        away = np.hypot(x[0], x[1] - x[1].max()) > EDGE_WINDOW[0] * radius
+        away = outside_edge_zone(x, radius, x[1].max())
         s1 = float(s.principal()[away, 0].max(initial=-np.inf))
         return vm, max(s1, self._edge_tension(u, s, radius))
 
