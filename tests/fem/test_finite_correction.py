@@ -19,14 +19,15 @@ def _both(table, wall, criterion, s):
 
 @pytest.mark.parametrize("criterion, strengths, tolerance", [
     ("pressure", (5.5e-3, 7e-3, 8.5e-3, 1e-2), 0.02),      # measured ≤ 1.3 %
-    ("von_mises", (2.2e-3, 3e-3), 0.035),                  # measured ≤ 2.8 % (a_c/a ≈ 0.03)
-    ("tension", (6e-4,), 0.06)])                           # measured ≤ 4.5 %
+    ("von_mises", (2.2e-3, 3e-3), 0.035),                  # measured ≤ 1.5 % (a_c/a ≈ 0.03)
+    ("tension", (6e-4,), 0.06)])                           # measured −4.5 … +3.0 %
 def test_the_finite_strain_table_agrees_with_the_linear_one_where_both_hold(
         finite_correction_table, criterion, strengths, tolerance):
     """On every wall where both curves meet the criterion, C from the finite-strain curves
     lies within the stated tolerance of the linear table's over the strengths both cover,
-    and below it (the finite sphere at finite strain presses its peak stresses up sooner).
-    The tension reads the contact-edge cusp: its difference grows fastest with a_c (4.5 % at
+    mostly below it (the finite sphere at finite strain presses its peak stresses up sooner;
+    above it by +0.3 % for the pressure at t/a = 0.02 and +3.0 % for the tension at
+    t/a = 0.05, where the wall's bending enters). The tension reads the contact-edge cusp: its difference grows fastest with a_c (4.5 % at
     s = 6e-4, 16 % by s = 2.2e-3, where a_c/a ≈ 0.05 at failure)."""
     table = finite_correction_table
     compared = 0
@@ -70,7 +71,7 @@ def test_a_solid_sphere_at_finite_strain_needs_less_energy_than_hertz(finite_cor
 
 def test_a_thin_shell_that_turns_inward_before_failing_gets_a_bound(finite_correction_table):
     """A thin shell (t/a = 0.05) flattens and turns inward before its contact pressure
-    reaches σ_f/E* = 0.36: its curve ends at the ring contact (z_p/a ≈ 0.06, far below the
+    reaches σ_f/E* = 0.36: its curve ends at the ring contact (z_p/a ≈ 0.038, far below the
     solid's end at 0.25) and C is the energy there, marked as a lower bound; the solid
     reaches the criterion (no bound)."""
     table = finite_correction_table
