@@ -11,6 +11,7 @@ import hashlib
 import os
 import pickle
 import tempfile
+import time
 from pathlib import Path
 
 
@@ -50,6 +51,32 @@ def file_digest(path) -> str:
 MAGIC = b"powderbreak-cache-1\n"
 
 
+#: Age (s) beyond which an unheld lock file of :meth:`ResultCache.load_or_build` is removed:
+#: a day, far longer than any build, so that no waiting process is left on a removed file.
+LOCK_AGE = 86400.0
+
+
+def _unlink(path: Path) -> None:
+    try:
+        path.unlink()
+    except OSError:
+        pass
+
+
+def _remove_idle_lock(path: Path) -> None:
+    """Remove a lock file older than :data:`LOCK_AGE` if no process holds it (taken without
+    waiting, removed while held)."""
+    try:
+        import fcntl
+        if time.time() - path.stat().st_mtime < LOCK_AGE:
+            return
+        with open(path, "a") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            _unlink(path)
+    except (ImportError, OSError):
+        pass
+
+
 class ResultCache:
     """Pickled results (stage results, tables, meshes) in ``directory``; every entry is verified when read (format,
     key, checksum) and treated as a miss otherwise; writes are atomic and leave no temporary
@@ -63,19 +90,20 @@ class ResultCache:
 
     def _clean_stale(self) -> None:
         """Remove the temporary files of writers that were killed (the file names carry
-        their process ids)."""
+        their process ids) and the lock files of :meth:`load_or_build` older than
+        :data:`LOCK_AGE` that no process holds."""
         from ._files import pid_alive
         try:
-            names = [p for p in self.directory.glob(".tmp-*.pkl")]
+            names = list(self.directory.glob(".tmp-*.pkl"))
+            locks = list(self.directory.glob(".lock-*"))
         except OSError:
             return
         for p in names:
             parts = p.name.split("-")
             if len(parts) > 2 and parts[1].isdigit() and not pid_alive(int(parts[1])):
-                try:
-                    p.unlink()
-                except OSError:
-                    pass
+                _unlink(p)
+        for p in locks:
+            _remove_idle_lock(p)
 
     def _path(self, stage_name: str, key: str) -> Path:
         return self.directory / f"{stage_name}-{key}.pkl"

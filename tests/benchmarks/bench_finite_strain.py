@@ -47,7 +47,7 @@ def main(argv=None):
             _fresh_meshes()
             with using_cache(os.path.join(tmp, f"c{k}"), True):
                 t0 = time.perf_counter()
-                curve, stopped = compression_path(0.2, 0.3, DEFAULT_DISPLACEMENTS)
+                curve, stopped, _ = compression_path(0.2, 0.3, DEFAULT_DISPLACEMENTS)
                 dt = time.perf_counter() - t0
             if k == 0:
                 first = dt

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from skfem import asm
 
-from powderbreak.errors import ParameterError
+from powderbreak.errors import ConvergenceError, ParameterError
 from powderbreak.fem import forms
 from powderbreak.fem.assembly import stiffness_matrix
 from powderbreak.fem.exact import (equibiaxial_stretch, incompressible_neo_hookean_inflation,
@@ -89,8 +89,9 @@ def test_small_strain_tangent_is_the_linear_stiffness(hollow_section):
     assert abs(K0 - projected.K).max() <= 1e-14 * abs(projected.K).max()
 
 
-def _stretch_cylinder(body, kind, sign, target):
-    """Solve the homogeneous stretch by the continuation; (reaction force, u)."""
+def _stretch_cylinder(body, kind, sign, target, **options):
+    """Solve the homogeneous stretch by the continuation (``options`` passed to it);
+    (reaction force, u)."""
     X = body.basis.doflocs
     if kind == "uniaxial":
         moved = body.dofs("top", "u_z")
@@ -106,7 +107,7 @@ def _stretch_cylinder(body, kind, sign, target):
 
     def constraints(t):
         return Constraints(fixed, np.where(is_moved, sign * t * direction[fixed], 0.0))
-    step, = continuation(body, constraints, [target], rtol=1e-10)
+    step, = continuation(body, constraints, [target], rtol=1e-10, **options)
     return float(step.result.force[moved].sum()), step.result.u
 
 
@@ -133,6 +134,18 @@ def test_homogeneous_stretch_of_a_cylinder_is_exact(name, formulation, kind, str
         exact_u = np.where(comp == 0, (stretch - 1) * x[0], (other - 1) * x[1])
     assert force == pytest.approx(exact_force, rel=1e-8)
     np.testing.assert_allclose(u, exact_u, atol=1e-9)
+
+
+def test_the_continuation_may_end_on_its_last_allowed_step():
+    """A load reached in one step with ``max_steps=1`` is returned (the budget counts the
+    steps taken, the last one included), and the same load refused with ``max_steps=0``."""
+    body = FiniteStrainBody(cylinder_section(1.0, 1.0, 2), MATERIALS["neo_hookean"], 2,
+                            "displacement")
+    force, _ = _stretch_cylinder(body, "uniaxial", 1.0, 0.01, max_steps=1)
+    assert force == pytest.approx(np.pi * uniaxial_stretch(MATERIALS["neo_hookean"], 1.01)[1],
+                                  rel=1e-8)
+    with pytest.raises(ConvergenceError, match="more than 0 load steps"):
+        _stretch_cylinder(body, "uniaxial", 1.0, 0.01, max_steps=0)
 
 
 def _inflate(sphere, material, formulation, inner_stretch):

@@ -279,3 +279,26 @@ def test_two_processes_asking_for_one_entry_build_it_once(tmp_path):
         results = list(pool.map(_build_once, [(tmp_path / "cache", counter)] * 2))
     assert results == [{"value": 42}] * 2
     assert counter.read_text().count("built") == 1
+
+
+def test_old_idle_lock_files_are_removed_and_held_or_recent_ones_kept(tmp_path):
+    """A cache opened removes the lock files of load_or_build older than a day that no
+    process holds; a recent one, and an old one a process holds, stay."""
+    import fcntl
+    import os
+
+    from powderbreak.cache import LOCK_AGE, ResultCache
+    directory = tmp_path / "cache"
+    ResultCache(directory).load_or_build("table", "k1", lambda: 1)
+    old, held, recent = (directory / f".lock-table-{k}" for k in ("k1", "k2", "k3"))
+    assert old.exists()
+    held.touch()
+    recent.touch()
+    stamp = os.stat(old).st_mtime - 2 * LOCK_AGE
+    for p in (old, held):
+        os.utime(p, (stamp, stamp))
+    with open(held) as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        ResultCache(directory)
+    assert not old.exists() and held.exists() and recent.exists()
+    assert ResultCache(directory).load("table", "k1") == 1

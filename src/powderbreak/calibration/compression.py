@@ -346,13 +346,15 @@ def _fit_particle(test, table, wall=None, modulus=None):
 SOLID_CONFIDENCE = 0.95
 
 
-def _within_table(test, table):
+def _within_table(test, table, wall=None):
     """(the particle with the points the table holds, notes): points beyond the table's
-    largest δ/a are dropped, those below its first are fitted on its small-strain power law
-    (the Hertz regime), each with a line naming the file, the particle and the lines."""
+    largest δ/a (at t/a = ``wall`` when it is given, else over every wall the fit may try)
+    are dropped, those below its first are fitted on its small-strain power law (the Hertz
+    regime), each with a line naming the file, the particle and the lines."""
     import dataclasses
     x = test.displacement / test.radius
-    top = min(table.max_displacement(w) for w in table.walls)
+    top = (min(table.max_displacement(w) for w in table.walls) if wall is None
+           else table.max_displacement(wall))
     over = x > top * (1 + ROUNDING)
     under = x < table.displacements[0]
     notes = []
@@ -439,7 +441,7 @@ def identify(tests, poisson=0.3, wall=None, modulus=None, table=None, cache_dir=
     notes = []
     kept = []
     for t in tests:
-        t, more = _within_table(t, table)
+        t, more = _within_table(t, table, wall)
         kept.append(t)
         notes += more
     tests = kept
@@ -458,20 +460,29 @@ def identify(tests, poisson=0.3, wall=None, modulus=None, table=None, cache_dir=
             wall = 1.0
             mode += "; solid (t/a indistinguishable from 1)"
             fits = [_fit_particle(t, table, wall, modulus) for t in tests]
-    top = min(table.max_displacement(w) for w in table.walls)
     particles = []
     lower_bounds = []
     for t, (E, sE, tw, st, corr, res, fitted, _) in zip(tests, fits):
+        top = table.max_displacement(tw)
         xf = t.failure_displacement / t.radius
         if xf > top * (1 + ROUNDING):
-            lower_bounds.append(t.name)
+            lower_bounds.append(top)
         x_read = min(xf, top)
+        turned = table.inversion_displacement(tw)
+        x = t.displacement / t.radius
+        inverted = x > turned * (1 + ROUNDING)
+        if inverted.any():
+            notes.append(f"{t.where(inverted)}: δ/a = {_span(x[inverted], '.3g')} beyond "
+                         f"{turned:.3g}, where a shell of the fitted t/a = {tw:.3g} has turned "
+                         "inward (a ring contact): fitted on the axisymmetric inverted dimple, "
+                         "which a real shell may leave by buckling out of symmetry")
         strengths = {c: float(E * table.measure(c, tw, x_read)[0]) for c in CRITERIA}
         particles.append(ParticleFit(t.name, t.radius, E, sE, tw, st, corr, strengths, xf, res,
                                      fitted, t.displacement, t.force))
     if lower_bounds:
         notes.append(f"{len(lower_bounds)} particles fail beyond the compression table's "
-                     f"δ/a = {top:.3g}: their failure stresses are read there, lower bounds")
+                     f"δ/a = {_span(lower_bounds, '.3g')}: their failure stresses are read "
+                     "there, lower bounds")
     strong = [f.name for f in particles if abs(f.correlation) > 0.95]
     if strong:
         notes.append(f"E and t/a are correlated above 0.95 for {len(strong)} particles: their "

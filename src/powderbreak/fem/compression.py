@@ -80,7 +80,7 @@ def tatara_compression_force(displacement, radius, young_modulus, poisson_ratio)
     a³ = 3(1 − ν²)FR/(4E), and each platen's approach D/2 = a²/R − (F/πE) g(a) with
     g(a) = 2(1 + ν)R²/(a² + 4R²)^{3/2} + (1 − ν²)/(a² + 4R²)^{1/2}, the Boussinesq
     displacement the opposite contact's load makes at depth 2R (its a → 0 limit is the
-    point load's (1 + ν)(3 − 2ν)F/(4πE·2R)). Linear elastic with the finite size of the
+    point load's (1 + ν)(3 − 2ν)F/(2πE z) at z = 2R, i.e. (1 + ν)(3 − 2ν)F/(4πER)). Linear elastic with the finite size of the
     sphere: stiffer than Hertz (+14 % at D/2R = 0.05, +27 % at 0.15 for ν = 0.3). Solved for
     a by Brent's method on (0, a_max], a_max where the approach stops rising.
 
@@ -140,6 +140,10 @@ class CompressionTable:
         (walls, displacements) a_c/a (–).
     stopped : tuple
         Per wall, why its curve ends before the last δ/a (None where it reaches it).
+    inversion : tuple
+        Per wall, the δ/a (–) at which its contact first turns into a ring (the shell has
+        turned inward; the curve follows the axisymmetric inverted dimple beyond it, where a
+        real shell may buckle out of symmetry); nan where it never does.
     """
 
     poisson: float
@@ -149,6 +153,7 @@ class CompressionTable:
     measures: dict                               # criterion -> (n_walls, n_δ), over E
     contact_radius: np.ndarray = field(default=None, compare=False)
     stopped: tuple = field(default=(), compare=False)
+    inversion: tuple = field(default=(), compare=False)
 
     def max_displacement(self, wall) -> float:
         """The largest δ/a (–) the table covers at t/a = ``wall``: the shorter curve of the
@@ -159,6 +164,16 @@ class CompressionTable:
         hi = min(int(np.searchsorted(walls, t, "left")), len(walls) - 1)
         d = np.asarray(self.displacements)
         return float(min(d[np.isfinite(self.force[k])].max() for k in {lo, hi}))
+
+    def inversion_displacement(self, wall) -> float:
+        """The δ/a (–) beyond which a shell of t/a = ``wall`` has turned inward (the
+        earlier of the two walls that bracket it; inf where neither does)."""
+        t = check_real("wall_thickness (t/a)", wall, lower=0.0, upper=1.0, upper_open=False)
+        walls = np.asarray(self.walls)
+        lo = max(int(np.searchsorted(walls, t, "right")) - 1, 0)
+        hi = min(int(np.searchsorted(walls, t, "left")), len(walls) - 1)
+        onsets = np.asarray(self.inversion if self.inversion else [np.nan] * len(walls), float)
+        return float(min(np.inf if np.isnan(onsets[k]) else onsets[k] for k in {lo, hi}))
 
     def _check(self, wall, displacement):
         t = check_real("wall_thickness (t/a)", wall, lower=0.0, upper=1.0, upper_open=False)
@@ -244,7 +259,8 @@ def compression_curve(wall_thickness, poisson=0.3, displacements=DEFAULT_DISPLAC
 def compression_path(wall_thickness, poisson=0.3, displacements=DEFAULT_DISPLACEMENTS,
                      order=2, fields=True):
     """(LoadCurve at the requested δ/a, nan beyond where the solve stopped; why it stopped or
-    None) of one sphere between platens (:func:`compression_curve`).
+    None; the δ/a where the contact first turns into a ring, or nan) of one sphere between
+    platens (:func:`compression_curve`).
 
     Parameters
     ----------
@@ -265,6 +281,9 @@ def compression_path(wall_thickness, poisson=0.3, displacements=DEFAULT_DISPLACE
         The curve (nondimensional: approach z = δ/2 over a, force over E a², stresses over E).
     stopped : str or None
         Why the curve ends early.
+    inversion : float
+        δ/a (–) of the first level (targets or not) whose contact is a ring: the shell has
+        turned inward (nan where it does not).
     """
     from .energy import LoadCurve
     from .finite_contact import sphere_against_plane
@@ -283,7 +302,8 @@ def compression_path(wall_thickness, poisson=0.3, displacements=DEFAULT_DISPLACE
     curve = LoadCurve(z, *(pad(getattr(reached, k)) for k in
                            ("force", "contact_radius", "peak_pressure", "von_mises", "tension",
                             "iterations", "energy")))
-    return curve, path.stopped
+    inversion = next((2 * lv.approach for lv in path.levels if lv.ring), np.nan)
+    return curve, path.stopped, float(inversion)
 
 
 def _wall_curve(args):
@@ -334,13 +354,14 @@ def build_table(poisson=0.3, walls=DEFAULT_WALLS, displacements=DEFAULT_DISPLACE
         else:
             done = [_wall_curve(job) for job in progress(jobs, desc="compression table",
                                                          unit="wall")]
-    curves = [c for c, _ in done]
+    curves = [c for c, _, _ in done]
     return CompressionTable(float(poisson), tuple(float(w) for w in walls),
                             tuple(float(d) for d in displacements),
                             np.array([c.force for c in curves]),
                             {k: np.array([c.measure(k) for c in curves]) for k in CRITERIA},
                             np.array([c.contact_radius for c in curves]),
-                            tuple(stop for _, stop in done))
+                            tuple(stop for _, stop, _ in done),
+                            tuple(ring for _, _, ring in done))
 
 
 def compression_table(poisson=0.3, walls=DEFAULT_WALLS, displacements=DEFAULT_DISPLACEMENTS,

@@ -95,8 +95,23 @@ EDGE_ZONE = 0.5
 
 
 def outside_edge_zone(points, contact_radius, top):
-    """Mask of the points (2, n) (r, z) farther than ``EDGE_ZONE`` a_c from the contact-edge
-    ring (a_c, ``top``): where the recovered σ1 is read as it is (nondimensional, units of a)."""
+    """Which points lie farther than :data:`EDGE_ZONE` a_c from the contact-edge ring
+    (r, z) = (a_c, ``top``): where the recovered σ1 is read as it is.
+
+    Parameters
+    ----------
+    points : ndarray
+        (2, n) positions (r, z), nondimensional (units of the sphere radius a).
+    contact_radius : float
+        a_c, nondimensional (units of a).
+    top : float
+        z of the contact plane, nondimensional (units of a).
+
+    Returns
+    -------
+    ndarray of bool
+        (n,) True outside the edge zone (–).
+    """
     return np.hypot(points[0] - contact_radius, points[1] - top) > EDGE_ZONE * contact_radius
 
 

@@ -349,8 +349,10 @@ class PlaneContact:
         the step) multiply the node-wise level's gap on the disc or the step's lateral
         motion there, both small: the step's own error is second order in the node-to-edge
         correction (a percent). ``compliance`` is Newton's last factor (its bounded dofs are
-        ``z_dofs``, its tangent that of the last iterate, a converged step away from u: the
-        difference is of the order of the tolerance); without it, K(u) is factored here.
+        ``z_dofs``, its tangent that of the last iterate that computed one, a converged step
+        away from u, or more where the last steps were held or chord steps on an older
+        factor: the difference is of the order of those iterates' corrections, near the
+        tolerance); without it, K(u) is factored here.
 
         Returns ``None`` (the caller keeps the node-wise level) where the step's contact is
         not a disc with a smooth edge, or no edge brackets.

@@ -491,8 +491,6 @@ def continuation(body, constraints_at: Callable[[float], Constraints], targets, 
     out = []
     k = 0
     for _ in range(max_steps):
-        if k == len(targets):
-            break
         goal = targets[k]
         h = min(h, max_step)
         landing = t + h >= goal * (1 - 1e-12)
@@ -531,6 +529,8 @@ def continuation(body, constraints_at: Callable[[float], Constraints], targets, 
             k += 1
         if stop is not None and stop(step):
             stats["stopped_at"] = float(t_new)
+            break
+        if k == len(targets):
             break
         # the proposed step grows with easy convergence (a step shortened to land on a target
         # does not shrink the next)
