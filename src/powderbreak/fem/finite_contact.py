@@ -262,55 +262,7 @@ class PlaneContact:
             raise ParameterError(f"approach z/a = {z[-1]:g}: at most 0.6 (a platen strain "
                                  "δ/2a of 60 %)")
         check_choice("until", until, ("end", "ring"))
-        steps: list[Step] = []
-        stats: dict = {}
-        stopped = None
-        stop = (lambda step: self._is_ring(step.result.u, step.result.active, step.constraints)) if until == "ring" else None
-        with blas_threads(1):
-            try:
-                continuation(self.body, self.constraints, z,
-                             rtol=RTOL if rtol is None else rtol, on_step=steps.append,
-                             stop=stop, stats=stats, **options)
-                if "stopped_at" in stats:
-                    if len(steps) > 1:
-                        steps[-2:] = self._ring_onset(steps[-2], steps[-1],
-                                                      RTOL if rtol is None else rtol, stats)
-                    stopped = (f"the contact became a ring at z_p/a = {steps[-1].parameter:.4g} "
-                               "(the shell turned inward)")
-            except ConvergenceError as exc:
-                if not partial or not steps:
-                    raise
-                stopped = str(exc)
-            levels = [self.level(s, fields) for s in steps]
-        targets = tuple(i for i, s in enumerate(steps)
-                        if np.any(np.abs(s.parameter - z) <= 1e-12 * z))
-        if any(lv.ring for lv in levels):
-            warnings.warn("the contact has become a ring (the shell turned inward under the "
-                          "plane): the axisymmetric model follows it, but a real shell may "
-                          "buckle out of symmetry first", ValidityWarning, stacklevel=2)
-        return ContactPath(tuple(levels), targets, stats, stopped)
-
-    def _ring_onset(self, disc: Step, ring: Step, rtol, stats, halvings=6) -> list:
-        """The levels either side of where the contact turns into a ring, the interval
-        between two converged levels halved ``halvings`` times (each a Newton solve from the
-        interpolated state): the onset to 1/64 of the step, so that a curve ending there does
-        not move with the step sequence."""
-        from .newton import _Factorizer, newton
-        factorize = _Factorizer(self.body)
-        for _ in range(halvings):
-            t = 0.5 * (disc.parameter + ring.parameter)
-            c = self.constraints(t)
-            start = 0.5 * (disc.result.u + ring.result.u)
-            res = newton(self.body, start, c, disc.result.active, rtol=rtol,
-                         factorize=factorize, stats=stats)
-            if not res.converged:
-                break
-            middle = Step(t, res, c)
-            if self._is_ring(res.u, res.active, c):
-                ring = middle
-            else:
-                disc = middle
-        return [disc, ring]
+        return follow(self, z, fields, rtol, partial, until, options)
 
     def level(self, step: Step, fields=True) -> ContactLevel:
         """The contact quantities of one converged Newton level: the node-wise solution,
@@ -554,6 +506,87 @@ class PlaneContact:
         rs = np.array(rs)
         (A, B), *_ = np.linalg.lstsq(np.column_stack([1 / rs**2, 1 / rs]), s1, rcond=None)
         return float(A / radius**2 + B / radius)
+
+
+def follow(problem, approaches, fields, rtol, partial, until, options) -> ContactPath:
+    """The continuation of a contact problem through its approaches: every converged level,
+    ending at the first ring (``until="ring"``, its onset bisected, :func:`_ring_onset`) or,
+    with ``partial``, where the solve stops converging (:meth:`PlaneContact.solve`).
+
+    Parameters
+    ----------
+    problem : PlaneContact or SpherePair
+        Its ``body``, ``constraints``, ``level`` and ``_is_ring``.
+    approaches : ndarray
+        Approaches (units of a), positive and ascending.
+    fields : bool
+        Recover the stress fields at each level.
+    rtol : float or None
+        Newton's tolerance (–); ``None``: :data:`~powderbreak.fem.newton.RTOL`.
+    partial : bool
+        Return what converged where the solve stops converging.
+    until : str
+        "end" or "ring".
+    options : dict
+        Options of :func:`~powderbreak.fem.newton.continuation`.
+
+    Returns
+    -------
+    ContactPath
+        The levels (nondimensional).
+    """
+    rtol = RTOL if rtol is None else rtol
+    steps: list[Step] = []
+    stats: dict = {}
+    stopped = None
+    stop = None
+    if until == "ring":
+        stop = lambda step: problem._is_ring(step.result.u, step.result.active,
+                                             step.constraints)
+    with blas_threads(1):
+        try:
+            continuation(problem.body, problem.constraints, approaches, rtol=rtol,
+                         on_step=steps.append, stop=stop, stats=stats, **options)
+            if "stopped_at" in stats:
+                if len(steps) > 1:
+                    steps[-2:] = _ring_onset(problem, steps[-2], steps[-1], rtol, stats)
+                stopped = (f"the contact became a ring at z/a = {steps[-1].parameter:.4g} "
+                           "(the shell turned inward)")
+        except ConvergenceError as exc:
+            if not partial or not steps:
+                raise
+            stopped = str(exc)
+        levels = [problem.level(s, fields) for s in steps]
+    targets = tuple(i for i, s in enumerate(steps)
+                    if np.any(np.abs(s.parameter - approaches) <= 1e-12 * approaches))
+    if any(lv.ring for lv in levels):
+        warnings.warn("the contact has become a ring (the shell turned inward): the "
+                      "axisymmetric model follows it, but a real shell may buckle out of "
+                      "symmetry first", ValidityWarning, stacklevel=3)
+    return ContactPath(tuple(levels), targets, stats, stopped)
+
+
+def _ring_onset(problem, disc: Step, ring: Step, rtol, stats, halvings=6) -> list:
+    """The levels either side of where the contact turns into a ring, the interval between
+    two converged levels halved ``halvings`` times (each a Newton solve from the
+    interpolated state): the onset to 1/64 of the step, so that a curve ending there does
+    not move with the step sequence."""
+    from .newton import _Factorizer, newton
+    factorize = _Factorizer(problem.body)
+    for _ in range(halvings):
+        t = 0.5 * (disc.parameter + ring.parameter)
+        c = problem.constraints(t)
+        start = 0.5 * (disc.result.u + ring.result.u)
+        res = newton(problem.body, start, c, disc.result.active, rtol=rtol,
+                     factorize=factorize, stats=stats)
+        if not res.converged:
+            break
+        middle = Step(t, res, c)
+        if problem._is_ring(res.u, res.active, c):
+            ring = middle
+        else:
+            disc = middle
+    return [disc, ring]
 
 
 def sphere_against_plane(contact_radii, wall_thickness=None, poisson=0.3, *,

@@ -128,7 +128,9 @@ class _Factorizer:
 
     def __init__(self, body):
         from .linsolve import vertex_elimination_keys
-        self.keys = vertex_elimination_keys(body.basis)
+        # a body made of several (fem.finite_pair.CoupledBodies) has its own keys
+        self.keys = (body.elimination_keys() if hasattr(body, "elimination_keys")
+                     else vertex_elimination_keys(body.basis))
         self.order = np.argsort(self.keys, kind="stable")
         self.factorizations = 0
         self._patterns = {}

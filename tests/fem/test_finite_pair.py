@@ -1,0 +1,111 @@
+"""Two coaxial spheres in contact at finite strain (docs/model.md §10, fem.finite_pair).
+
+Oracles: the equal pair is the sphere against its plane of symmetry (exactly: the tracing
+meets body 2's nodes, and the two solves are one); the small-strain limit is the linear
+two-sphere contact (the difference is finite-strain physics, proportional to a_c); the
+energy balance dΠ/dz = F (central differences, truncation 1e-8); the tracing's own error,
+the relative radial slip of paired points, stays a small fraction of a_c (measured)."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from powderbreak.errors import ParameterError, ValidityWarning
+from powderbreak.fem.contact import two_spheres
+from powderbreak.fem.finite_contact import sphere_against_plane
+from powderbreak.fem.finite_pair import two_spheres_finite
+
+NU = 0.3
+
+
+def _at(path, z):
+    return next(lv for lv in path.levels if abs(lv.approach - z) <= 1e-12 * z)
+
+
+def test_an_equal_pair_is_a_sphere_against_its_plane_of_symmetry():
+    """α/a = 1: at a mutual approach z the pair's force is the plane contact's at z/2 and its
+    energy twice the plane's, to round-off (measured 1e-14 and 6e-12; asserted 1e-10)."""
+    radii = (0.05, 0.15)
+    pair = two_spheres_finite(radii, 1.0, elements_per_contact=6).solve([0.004, 0.02],
+                                                                        fields=False)
+    plane = sphere_against_plane(radii, None, NU, elements_per_contact=6).solve(
+        [0.002, 0.01], fields=False)
+    for z in (0.004, 0.02):
+        a, b = _at(pair, z), _at(plane, z / 2)
+        assert a.force == pytest.approx(b.nodal_force, rel=1e-10)
+        assert a.energy == pytest.approx(2 * b.nodal_energy, rel=1e-10)
+        assert a.slip < 1e-12
+
+
+def test_an_equal_pair_of_shells_turns_inward_where_the_plane_contact_does():
+    """Two shells of t/a = 0.05: the pair's contact becomes a ring at twice the plane
+    contact's approach, the onsets each bisected to 1/64 of their own steps: within 2 %
+    (measured 0.5 %), and so the energy there (measured 0.9 %)."""
+    radii = (0.05, 0.15, 0.35)
+    with pytest.warns(ValidityWarning, match="ring"):
+        pair = two_spheres_finite(radii, 1.0, walls=(0.05, 0.05), elements_per_contact=4
+                                  ).solve(np.geomspace(4e-3, 0.4, 5), fields=False, until="ring")
+    with pytest.warns(ValidityWarning, match="ring"):
+        plane = sphere_against_plane(radii, 0.05, NU, elements_per_contact=4).solve(
+            np.geomspace(2e-3, 0.2, 5), fields=False, until="ring")
+    assert "ring" in pair.stopped and pair.levels[-1].ring
+    assert pair.levels[-1].approach / (2 * plane.levels[-1].approach) == pytest.approx(1, abs=0.02)
+    assert pair.levels[-1].energy / (2 * plane.levels[-1].nodal_energy) == pytest.approx(1, abs=0.02)
+
+
+@pytest.mark.parametrize("alpha", [0.5, 2.0])
+def test_small_strain_limit_is_the_linear_two_sphere_contact(alpha):
+    """Unequal solid spheres (α/a = 0.5, 2) at a_c/a ≈ 0.015–0.1: the force differs from the
+    linear two-sphere contact's by c a_c/a, c = −0.08 … −0.19 measured (the equal pair's
+    −0.11 lies between; the nonlinear terms scale with a_c over the smaller radius), asserted
+    in [−0.25, −0.04]; at a_c/a = 0.015 within 0.5 %. The tracing's slip stays below 1 % of
+    a_c (measured 0.3 % at a_c/a = 0.1)."""
+    radii = (0.015, 0.04, 0.1)
+    reduced = alpha / (1 + alpha)
+    z = np.array(radii) ** 2 / reduced
+    path = two_spheres_finite(radii, alpha, elements_per_contact=6).solve(z, fields=False)
+    linear = two_spheres(radii, alpha)
+    rel = []
+    for x in z:
+        lv, s = _at(path, x), linear.solve(x)
+        rel.append((lv.force / s.force - 1, s.contact_radius, lv.slip))
+    rel = np.array(rel)
+    c = rel[:, 0] / rel[:, 1]
+    assert np.all((c > -0.25) & (c < -0.04)), c
+    assert abs(rel[0, 0]) < 5e-3
+    assert np.all(rel[:, 2] < 0.01)
+
+
+def test_energy_balance_holds_for_an_unequal_pair_of_shells():
+    """dΠ/dz = F along the path of two shells (t/a = 0.3, α/a = 2) pressed to a_c/a ≈ 0.25:
+    central differences z(1 ± 1e-4) at four levels, measured ≤ 4e-8, asserted 2e-7; body 1's
+    fields recovered (tension and von Mises rising); the slip below 5 % of a_c (measured
+    2.4 % at a_c/a = 0.25, where the two surfaces' curvatures differ twofold)."""
+    pair = two_spheres_finite((0.05, 0.15, 0.35), 2.0, walls=(0.3, 0.3), elements_per_contact=4)
+    centres, eps = np.geomspace(3e-3, 0.15, 4), 1e-4
+    z = np.sort(np.concatenate([centres * (1 - eps), centres, centres * (1 + eps)]))
+    path = pair.solve(z)
+    levels = [path.levels[i] for i in path.targets]
+    for k in range(1, len(levels), 3):
+        lo, mid, hi = levels[k - 1], levels[k], levels[k + 1]
+        assert (hi.energy - lo.energy) / (hi.approach - lo.approach) == pytest.approx(
+            mid.force, rel=2e-7)
+    mids = levels[1::3]
+    assert np.all(np.diff([lv.tension for lv in mids]) > 0)
+    assert np.all(np.diff([lv.von_mises for lv in mids]) > 0)
+    assert mids[-1].contact_radius > 0.2 and mids[-1].slip < 0.05
+
+
+def test_bad_input_is_refused_with_its_name():
+    with pytest.raises(ParameterError, match="radius_ratio"):
+        two_spheres_finite((0.05,), 0.0)
+    with pytest.raises(ParameterError, match="modulus_ratio"):
+        two_spheres_finite((0.05,), 1.0, modulus_ratio=-1.0)
+    pair = two_spheres_finite((0.05,), 1.0, elements_per_contact=4)
+    with pytest.raises(ParameterError, match="approaches"):
+        pair.solve([0.01, 0.005])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ParameterError, match="until"):
+            pair.solve([0.01], until="never")
