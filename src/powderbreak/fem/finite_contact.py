@@ -508,7 +508,8 @@ class PlaneContact:
         return float(A / radius**2 + B / radius)
 
 
-def follow(problem, approaches, fields, rtol, partial, until, options) -> ContactPath:
+def follow(problem, approaches, fields, rtol, partial, until, options,
+           limit=None) -> ContactPath:
     """The continuation of a contact problem through its approaches: every converged level,
     ending at the first ring (``until="ring"``, its onset bisected, :func:`_ring_onset`) or,
     with ``partial``, where the solve stops converging (:meth:`PlaneContact.solve`).
@@ -529,6 +530,8 @@ def follow(problem, approaches, fields, rtol, partial, until, options) -> Contac
         "end" or "ring".
     options : dict
         Options of :func:`~powderbreak.fem.newton.continuation`.
+    limit : callable, optional
+        Step ↦ why the model ends there (str), or None: the path ends before that level.
 
     Returns
     -------
@@ -539,15 +542,25 @@ def follow(problem, approaches, fields, rtol, partial, until, options) -> Contac
     steps: list[Step] = []
     stats: dict = {}
     stopped = None
-    stop = None
-    if until == "ring":
-        stop = lambda step: problem._is_ring(step.result.u, step.result.active,
-                                             step.constraints)
+    beyond = []
+
+    def stop(step):
+        why = limit(step) if limit is not None else None
+        if why:
+            beyond.append(why)
+            return True
+        return until == "ring" and problem._is_ring(step.result.u, step.result.active,
+                                                    step.constraints)
     with blas_threads(1):
         try:
             continuation(problem.body, problem.constraints, approaches, rtol=rtol,
                          on_step=steps.append, stop=stop, stats=stats, **options)
-            if "stopped_at" in stats:
+            if beyond:
+                steps.pop()
+                stopped = beyond[0]
+                if not partial or not steps:
+                    raise ParameterError(stopped)
+            elif "stopped_at" in stats:
                 if len(steps) > 1:
                     steps[-2:] = _ring_onset(problem, steps[-2], steps[-1], rtol, stats)
                 stopped = (f"the contact became a ring at z/a = {steps[-1].parameter:.4g} "

@@ -5,31 +5,34 @@ quarter section in its own frame (u_z = 0 on its equator, u_r = 0 on the axis, i
 (0, R_k), the contact pushing it along −z), so the approach z is the relative motion of the
 centres, as in the linear model (:func:`powderbreak.fem.contact.two_spheres`).
 
-**The gap as a bound.** Body 1's outer-surface nodes i near the pole (reference radius R_i)
-are the contact points; body 2's surface is traced at the same reference radii through its
-facets' shape functions, w2(R_i) = Σ_j N_ij u2_z,j. The gap in the common frame is
+**The gap as a bound.** Body 1's outer-surface nodes i near the pole are the contact points;
+body 2's surface is traced under each, at the material point of its surface whose current
+radius is the node's, through its facets' shape functions, w2_i = Σ_j N_ij u2_z,j. The
+vertical gap in the common frame is
 
-    g_i = (1 + α/a − z) − (Z1_i + u1_z,i) − (Z2(R_i) + w2(R_i)) ≥ 0,
+    g_i = (1 + α/a − z) − (Z1_i + u1_z,i) − (Z2(ξ_i) + w2_i) ≥ 0,
 
-a bound on v_i = u1_z,i + w2(R_i). Newton (:mod:`powderbreak.fem.newton`) solves in the
+a bound on v_i = u1_z,i + w2_i. Newton (:mod:`powderbreak.fem.newton`) solves in the
 variables v = (u with u1_z,i replaced by v_i): u = T v with T = I − C (C maps body 2's
 z-dofs into the v_i slots, C² = 0), the tangent TᵀKT and the force Tᵀf of the two bodies
 together (:class:`CoupledBodies`). The contact force μ_i on body 1's node is −f1_z,i, and body
-2 carries Σ_i N_ij μ_i at its nodes: the two loads balance exactly (Σ_j N_ij = 1).
+2 carries Σ_j N_ij μ_i at its nodes: the two loads balance exactly (Σ_j N_ij = 1).
 
-**What the tracing leaves out.** The pairing is fixed in the reference configuration (small
-sliding): it holds while the two surfaces' radial displacements at a paired point agree. For
-equal spheres they agree exactly (the symmetry plane), and the model is the sphere against a
-plane at half the approach (test); for unequal ones of one material they agree at small
-strain (a half-space's radial surface displacement under a pressure depends on the pressure
-only) and part at finite strain: :attr:`PairLevel.slip` reports the largest relative radial
-displacement over the contact, in units of a_c, the measure of this error.
+**Finite sliding.** The surfaces slide past each other as they flatten (by 2 % of a_c at
+a_c/a = 0.25 for α/a = 2). After each converged level the pairing is searched again at the
+current radii and the level re-solved (the continuation's ``refine``), until the radial
+distance between each node and the point traced under it is below :data:`PAIRING_LAG` of a_c:
+the gap is then the current geometry's. Mirrored pairs (α/a = 2 and 1/2, a length scale
+apart) then agree to 3e-4 in force and energy and 0.1 % in p0 at a_c/α = 0.5, where a pairing
+fixed in the reference configuration is 5 % apart in p0. The pairing is not variational —
+its forces are vertical where the surfaces slope — so the energy balance dΠ/dz = F holds to
+the slope's square: 4e-8 at a_c/a = 0.04, 8e-4 at 0.25 (α/a = 2, tested).
 
 From each converged level, node-wise (no edge-resolved step: the surface compliance of the
 pair is not factored apart): F = Σ μ_i, a_c and p0 read on body 1's surface as for the plane
 (:meth:`~powderbreak.fem.finite_contact.PlaneContact._contact_radius`, the tributary-area
 p0, 1–2 % below an edge-resolved one, P2), the failure fields of body 1, and the stored
-energy Π1 + Π2 of the pair's sections (= ∫F dz at equilibrium, tested).
+energy Π1 + Π2 of the pair's sections.
 
 Nondimensional: lengths over a, stresses over E1.
 """
@@ -42,10 +45,10 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._validate import check_choice, check_positive, check_real
-from ..errors import ParameterError
+from ..errors import ConvergenceError, ParameterError
 from .finite_contact import ContactPath, PlaneContact, follow
 from .meshes import SphereMesh, sphere_section
-from .newton import Constraints, Step
+from .newton import RTOL, Constraints, Step
 
 
 class CoupledBodies:
@@ -66,12 +69,20 @@ class CoupledBodies:
         self.first, self.second = first, second
         self.split_at = first.n_dofs
         self.n_dofs = first.n_dofs + second.n_dofs
-        self.T = (sp.identity(self.n_dofs, format="csr") - sp.csr_matrix(coupling)).tocsr()
+        self.set_coupling(coupling)
+
+    def set_coupling(self, coupling) -> None:
+        """Replace C (a new pairing of the surfaces): T = I − C, T⁻¹ = I + C (C² = 0)."""
+        self.coupling = sp.csr_matrix(coupling)
+        eye = sp.identity(self.n_dofs, format="csr")
+        self.T = (eye - self.coupling).tocsr()
+        self.T_inverse = (eye + self.coupling).tocsr()
         self.Tt = self.T.T.tocsr()
 
-    def displacements(self, v):
-        """(u1, u2) of the two bodies (units of a) from the variables v."""
-        u = self.T @ v
+    def displacements(self, v, coupling=None):
+        """(u1, u2) of the two bodies (units of a) from the variables v (of ``coupling``
+        where given, of the present one otherwise)."""
+        u = self.T @ v if coupling is None else v - coupling @ v
         return u[:self.split_at], u[self.split_at:]
 
     def residual(self, v) -> np.ndarray:
@@ -97,11 +108,17 @@ class CoupledBodies:
         return self.first.energy(u1) + self.second.energy(u2)
 
     def elimination_keys(self) -> np.ndarray:
-        """Each body's fill-reducing keys, the second's after the first's (–)."""
+        """Each body's fill-reducing keys, the second's after the first's, and the second
+        body's traced dofs after both (–): eliminated before them, those dofs would spread
+        their coupling to the contact slots (ordered last by Newton) through the whole of
+        the second body (8× the factor time, measured)."""
         from .linsolve import vertex_elimination_keys
         k1 = vertex_elimination_keys(self.first.basis)
         k2 = vertex_elimination_keys(self.second.basis)
-        return np.concatenate([k1, k2 + np.nanmax(k1) + 1.0])
+        keys = np.concatenate([k1, k2 + np.nanmax(k1) + 1.0])
+        traced = np.unique(self.coupling.indices)
+        keys[traced] += np.nanmax(keys) + 1.0
+        return keys
 
 
 @dataclass(frozen=True)
@@ -132,7 +149,8 @@ class PairLevel:
     iterations : int
         Newton iterations of the level.
     slip : float
-        Largest relative radial displacement of paired points in contact, over a_c (–).
+        The pairing's lag: the largest radial distance between a node in contact and the
+        point of body 2 traced under it, over a_c (–).
     u1, u2 : ndarray
         Displacement dofs of the two bodies (units of a).
     """
@@ -150,6 +168,15 @@ class PairLevel:
     slip: float
     u1: np.ndarray = field(repr=False)
     u2: np.ndarray = field(repr=False)
+
+
+#: The pairing's lag (the radial distance between a node and the point traced under it,
+#: over a_c) below which a level's contact search stops: each search costs a Newton solve
+#: of one or two iterations and cuts the lag about a hundredfold; at 1e-6 the gap's error
+#: is 1e-6 a_c times the surface's slope.
+PAIRING_LAG = 1e-6
+#: Contact searches per level at most.
+PAIRING_SEARCHES = 5
 
 
 @dataclass
@@ -180,27 +207,71 @@ class SpherePair:
             raise ParameterError(f"candidate_radius = {self.candidate_radius:g}: allowed "
                                  f"(0, {limit:g}] (0.7 of the smaller sphere's radius)")
         self.contact = np.nonzero(p.reference[0] <= self.candidate_radius)[0]
-        R = p.reference[0, self.contact]
-        rows, cols, vals, height = [], [], [], np.zeros(len(R))
-        f = q.facets
-        lo, hi = q.reference[:, f[:, 0]], q.reference[:, f[:, 1]]
-        for i, (Ri, slot) in enumerate(zip(R, p.z_dofs[self.contact])):
-            k = int(np.nonzero((lo[0] <= Ri) & (hi[0] >= Ri))[0][0])
-            t = (Ri - lo[0, k]) / (hi[0, k] - lo[0, k])
-            shape = _facet_shape(t, q.order)
-            nodes = q.z_dofs[f[k, :len(shape)]]
-            rows += [slot] * len(shape)
-            cols += list(p.body.n_dofs + nodes)
-            vals += list(shape)
-            height[i] = lo[1, k] + t * (hi[1, k] - lo[1, k])         # the chord: the mesh's surface
-        n = p.body.n_dofs + q.body.n_dofs
-        self.coupling = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
-        self.body = CoupledBodies(p.body, q.body, self.coupling)
         self.slots = p.z_dofs[self.contact]
-        #: g_i at zero approach: the two reference surfaces' separation at R_i
+        self.fixed = np.concatenate([p.fixed, p.body.n_dofs + q.fixed])
+        self.body = CoupledBodies(p.body, q.body, self._tracing(np.zeros(p.body.n_dofs),
+                                                                 np.zeros(q.body.n_dofs)))
+        self._couplings = {}         # id(step) -> (step, the pairing it was solved in)
+        self._rtol = RTOL
+
+    def _tracing(self, u1, u2):
+        """The coupling C that traces body 2's surface under each of body 1's contact nodes
+        at the state (u1, u2): the material point of body 2's surface whose current radius
+        is the node's (on its facet, the facet's own shape functions N; P2: a quadratic in
+        the facet coordinate, solved by Newton's method), w2 = Σ_j N_j u2_z,j. Sets
+        :attr:`separation` (the gap at zero approach and displacement, units of a) and
+        :attr:`traced` (the facet nodes and weights)."""
+        p, q = self.particle, self.partner
+        r1, _ = p.current_surface(u1)
+        r1 = r1[self.contact]
+        r2, _ = q.current_surface(u2)
+        f = q.facets
+        n = len(_facet_shape(0.0, q.order))
+        ends = r2[f[:, :2]]
+        nodes_of, shapes = np.zeros((len(r1), n), int), np.zeros((len(r1), n))
+        for i, ri in enumerate(r1):
+            k = int(np.nonzero((ends[:, 0] <= ri) & (ends[:, 1] >= ri))[0][0])
+            nodes = f[k, :n]
+            t = (ri - ends[k, 0]) / (ends[k, 1] - ends[k, 0])
+            for _ in range(4):           # r(t) = Σ N(t) r_k: quadratic for P2, linear for P1
+                t -= (_facet_shape(t, q.order) @ r2[nodes] - ri) / (
+                    _facet_shape(t, q.order, derivative=True) @ r2[nodes])
+            nodes_of[i], shapes[i] = nodes, _facet_shape(t, q.order)
+        height = np.sum(shapes * q.reference[1][nodes_of], axis=1)   # the chord: the mesh's surface
         self.separation = (1.0 + self.radius) - p.reference[1, self.contact] - height
-        fixed2 = p.body.n_dofs + q.fixed
-        self.fixed = np.concatenate([p.fixed, fixed2])
+        self.traced = (nodes_of, shapes)
+        total = p.body.n_dofs + q.body.n_dofs
+        rows = np.repeat(self.slots, n)
+        cols = p.body.n_dofs + q.z_dofs[nodes_of].ravel()
+        return sp.csr_matrix((shapes.ravel(), (rows, cols)), shape=(total, total))
+
+    def _refine(self, step: Step, factorize, stats):
+        """Contact search: trace body 2 again at the current radii of body 1's nodes and
+        re-solve the level from the same state in the new variables, until the pairing's
+        lag (:meth:`_slip`) is below :data:`PAIRING_LAG` of a_c (a step of the
+        continuation, :func:`~powderbreak.fem.newton.continuation`'s ``refine``): the
+        surfaces pair where they are, whatever they have slid (finite sliding)."""
+        from .newton import newton
+        first = self.body.T
+        for _ in range(PAIRING_SEARCHES):
+            u1, u2 = self.body.displacements(step.result.u)
+            radius, _ = self.particle._contact_radius(
+                u1, *self._seen(step.result.u, step.result.active, step.constraints)[1:])
+            if self._slip(u1, u2, step.result.active, radius, self.traced) < PAIRING_LAG:
+                break
+            old = self.body.T
+            self.body.set_coupling(self._tracing(u1, u2))
+            c = self.constraints(step.parameter)
+            res = newton(self.body, self.body.T_inverse @ (old @ step.result.u), c,
+                         step.result.active, rtol=self._rtol, factorize=factorize,
+                         stats=stats)
+            if not res.converged:
+                raise ConvergenceError(f"the re-traced contact does not converge at z/a = "
+                                       f"{step.parameter:.6g}")
+            step = Step(step.parameter, res, c)
+        self._couplings[id(step)] = (step, self.body.coupling, self.traced)
+        inverse = self.body.T_inverse
+        return step, lambda v: inverse @ (first @ v)
 
     def constraints(self, approach) -> Constraints:
         """The supports of both bodies and the gap bounds at approach z (units of a)."""
@@ -237,14 +308,27 @@ class SpherePair:
         if z.size == 0 or np.any(z <= 0) or np.any(np.diff(z) <= 0):
             raise ParameterError("approaches must be positive and ascending")
         check_choice("until", until, ("end", "ring"))
-        return follow(self, z, fields, rtol, partial, until, options)
+        self._rtol = RTOL if rtol is None else rtol
+        self._couplings = {}         # id(step) -> (step, the pairing it was solved in)
+        self.body.set_coupling(self._tracing(np.zeros(self.particle.body.n_dofs),
+                                             np.zeros(self.partner.body.n_dofs)))
+        return follow(self, z, fields, rtol, partial, until,
+                      {"refine": self._refine, **options}, limit=self._beyond_zone)
 
-    def _seen(self, v, active, c):
+    def _beyond_zone(self, step):
+        """Why the model ends at a level whose contact reaches the last three candidate
+        nodes (its edge is read from the two free nodes outside it), or None."""
+        if step.result.active[-3:].any():
+            return (f"the contact reached the candidate zone's edge r/a = "
+                    f"{self.candidate_radius:.3g} at z/a = {step.parameter:.4g}")
+        return None
+
+    def _seen(self, v, active, c, coupling=None):
         """Body 1's view of a level: its displacement, the active set, the contact forces'
         slots and a Constraints whose bound on each of its surface nodes is body 2's current
         surface there (none beyond the candidate zone)."""
         p = self.particle
-        u1, _ = self.body.displacements(v)
+        u1, _ = self.body.displacements(v, coupling)
         gap = np.full(len(p.z_dofs), np.inf)
         gap[self.contact] = c.upper - v[self.slots]
         full = np.zeros(len(p.z_dofs), bool)
@@ -257,13 +341,16 @@ class SpherePair:
         return self.particle._is_ring(u1, full, seen)
 
     def level(self, step: Step, fields=True) -> PairLevel:
-        """The node-wise contact quantities of one converged level."""
+        """The node-wise contact quantities of one converged level (in the pairing it was
+        solved in)."""
         p = self.particle
         res, c = step.result, step.constraints
+        _, coupling, traced = self._couplings.get(id(step),
+                                                  (None, self.body.coupling, self.traced))
         mu = res.contact_forces(c)
-        _, u2 = self.body.displacements(res.u)
+        u1, u2 = self.body.displacements(res.u, coupling)
         # body 1 sees body 2's current surface as its obstacle: a bound per surface node
-        u1, active, seen = self._seen(res.u, res.active, c)
+        _, active, seen = self._seen(res.u, res.active, c, coupling)
         forces = np.zeros(len(p.z_dofs))
         forces[self.contact] = mu
         radius, ring = p._contact_radius(u1, active, seen)
@@ -271,34 +358,32 @@ class SpherePair:
         vm = s1 = float("nan")
         if fields and active.any():
             vm, s1 = p._field_maxima(u1, radius)
-        slip = self._slip(u1, u2, res.active, radius)
-        return PairLevel(step.parameter, float(mu.sum()), radius, p0, self.body.energy(res.u),
-                         vm, s1, int(res.active.sum()), ring, res.iterations, slip, u1, u2)
+        slip = self._slip(u1, u2, res.active, radius, traced)
+        energy = p.body.energy(u1) + self.partner.body.energy(u2)
+        return PairLevel(step.parameter, float(mu.sum()), radius, p0, energy, vm, s1,
+                         int(res.active.sum()), ring, res.iterations, slip, u1, u2)
 
-    def _slip(self, u1, u2, active, radius):
-        """max |u1_r,i − u2_r(R_i)| over the paired points in contact, over a_c."""
+    def _slip(self, u1, u2, active, radius, traced):
+        """The pairing's lag: max |r1 − r2| over the nodes in contact between body 1's
+        node and the point of body 2 traced under it (``traced``: facet nodes and weights),
+        in the current configuration, over a_c."""
         if not active.any() or radius <= 0:
             return 0.0
-        p, q = self.particle, self.partner
-        r_dofs = p.r_dofs[self.contact]
-        ur1 = np.where(r_dofs >= 0, u1[np.maximum(r_dofs, 0)], 0.0)
-        # body 2's radial displacement traced with the same weights as its z
-        trace = self.coupling[self.slots][:, p.body.n_dofs:]
-        z_to_r = np.full(q.body.n_dofs, -1)
-        z_to_r[q.z_dofs] = q.r_dofs
-        rows, cols = trace.nonzero()
-        r2 = z_to_r[cols]
-        ur2 = np.zeros(len(self.slots))
-        np.add.at(ur2, rows, np.asarray(trace[rows, cols]).ravel()
-                  * np.where(r2 >= 0, u2[np.maximum(r2, 0)], 0.0))
-        return float(np.max(np.abs(ur1 - ur2)[active]) / radius)
+        r1, _ = self.particle.current_surface(u1)
+        r2, _ = self.partner.current_surface(u2)
+        nodes, shapes = traced
+        lag = r1[self.contact] - np.sum(shapes * r2[nodes], axis=1)
+        return float(np.max(np.abs(lag)[active]) / radius)
 
 
-def _facet_shape(t, order):
-    """Lagrange shape functions along a facet (lower vertex, upper vertex[, midside])."""
+def _facet_shape(t, order, derivative=False):
+    """Lagrange shape functions (or their derivatives) along a facet at its coordinate t
+    (lower vertex, upper vertex[, midside])."""
     if order == 2:
+        if derivative:
+            return np.array([4 * t - 3, 4 * t - 1, 4 - 8 * t])
         return np.array([(1 - t) * (1 - 2 * t), t * (2 * t - 1), 4 * t * (1 - t)])
-    return np.array([1 - t, t])
+    return np.array([-1.0, 1.0]) if derivative else np.array([1 - t, t])
 
 
 def two_spheres_finite(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=0.3,
@@ -339,8 +424,10 @@ def two_spheres_finite(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poiss
     stiffness = check_positive("modulus_ratio", modulus_ratio)
     check_real("poisson_ratio", poisson, lower=-1.0, upper=0.5)
     first = sphere_section(radii, walls[0], "quarter", **mesh_options)
-    second = sphere_section(tuple(x / alpha for x in radii), walls[1], "quarter",
-                            **mesh_options)
+    # the partner's grading in its own units (a contact wider than half its radius is
+    # graded as half of it: its mesh's limit)
+    second = sphere_section(tuple(np.unique(np.minimum(np.array(radii) / alpha, 0.5))),
+                            walls[1], "quarter", **mesh_options)
     scaled = SphereMesh(second.mesh.scaled(alpha), second.inner_radius * alpha, "quarter",
                         second.contact_radii, second.options)
     particle = PlaneContact(first, make_material(material, 1.0, poisson), order)

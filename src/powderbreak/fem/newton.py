@@ -436,7 +436,7 @@ class Step:
 def continuation(body, constraints_at: Callable[[float], Constraints], targets, *,
                  first_step=None, max_step=None, min_step=1e-4, rtol=RTOL,
                  max_iterations=25, max_steps=2000, line_search=True, on_step=None,
-                 stop=None, stats=None) -> list[Step]:
+                 stop=None, stats=None, refine=None) -> list[Step]:
     """Follow the load parameter t from 0 (u = 0) through ``targets`` (ascending), each
     reached exactly (module docstring); returns the converged levels at the targets.
 
@@ -469,6 +469,11 @@ def continuation(body, constraints_at: Callable[[float], Constraints], targets, 
         (the targets reached so far are returned).
     stats : dict, optional
         Counters to add to (see :func:`newton`; also "steps" and "failed_steps").
+    refine : callable, optional
+        (Step, factorize, stats) ↦ (Step, convert), after each converged level: a model
+        that depends on the converged state (a contact search) updates itself and returns
+        the level re-solved, with ``convert`` mapping a state of its old variables to the
+        new ones (the predictor's earlier state).
 
     Returns
     -------
@@ -522,7 +527,11 @@ def continuation(body, constraints_at: Callable[[float], Constraints], targets, 
                     "or turn elements inside out there")
             continue
         stats["steps"] = stats.get("steps", 0) + 1
+        iterations = res.iterations
         step = Step(float(t_new), res, c)
+        if refine is not None:
+            step, convert = refine(step, factorize, stats)
+            res, u = step.result, convert(u)
         if on_step is not None:
             on_step(step)
         previous, t, u, active = (t, u), t_new, res.u, res.active
@@ -536,8 +545,8 @@ def continuation(body, constraints_at: Callable[[float], Constraints], targets, 
             break
         # the proposed step grows with easy convergence (a step shortened to land on a target
         # does not shrink the next)
-        grow = {1: 2.0, 2: 2.0, 3: 2.0, 4: 1.5}.get(res.iterations,
-                                                   0.5 if res.iterations >= 10 else 1.0)
+        grow = {1: 2.0, 2: 2.0, 3: 2.0, 4: 1.5}.get(iterations,
+                                                   0.5 if iterations >= 10 else 1.0)
         h = max((h if landing else t_new - previous[0]) * grow, 1e-300)
     else:
         raise ConvergenceError(f"the finite-strain solve took more than {max_steps} load steps "
