@@ -148,3 +148,40 @@ def test_a_contact_beyond_the_candidate_zone_ends_the_path_or_is_refused():
     assert path.levels[-1].contact_radius < pair.candidate_radius
     with pytest.raises(ParameterError, match="candidate zone's edge r/a = 0.08"):
         pair.solve(z, fields=False)
+
+
+@pytest.mark.slow
+def test_the_tables_ratio_dependence_at_finite_strain_holds_for_solid_pairs():
+    """The correction table carries its radius-ratio dependence above the linear limit as
+    the linear table's at s = 1e-2 (C(a/α)/C(1) = 0.9999 for solid pairs at a/α = 2): the
+    finite-strain pairs (a/α = 2 against 1, node-wise on both) give
+    C(2)/C(1) = 0.985, 0.992, 0.995, 1.000, 1.014 at s = 0.03, 0.05, 0.08, 0.126, 0.2,
+    within 2 % of it (the node-wise p0's own noise is about 1 % in C); asserted 3 %."""
+    import dataclasses
+
+    from powderbreak import hertz as hz
+    from powderbreak.fem import correction as fc
+    from powderbreak.fem.energy import crossing, energy_at
+    e_star = float(hz.effective_modulus(1.0, NU))
+
+    def correction(path, q, s):
+        z, p = path.array("approach"), path.array("peak_pressure")
+        sigma = s * e_star
+        stored = energy_at(z, path.array("energy"), path.array("force"), crossing(z, p, sigma))
+        return stored / float(hz.critical_energy_from_effective(1 / (1 + q), e_star, sigma))
+
+    paths = {}
+    for q in (1.0, 2.0):
+        a_star = 1 / (1 + q)
+        ac = np.pi * np.array([0.02, 0.3]) * a_star / 2          # Hertz a_c at failure
+        radii = tuple(np.geomspace(0.6 * ac[0], 1.3 * ac[1], 4))
+        pair = two_spheres_finite(radii, 1 / q, elements_per_contact=4, candidate_factor=1.4)
+        paths[q] = pair.solve(np.geomspace((0.6 * ac[0]) ** 2 / a_star,
+                                           (1.3 * ac[1]) ** 2 / a_star, 24), fields=False)
+    linear = {q: dataclasses.asdict(fc._curve(("linear", 1.0, q, fc.DEFAULT_STRENGTHS, NU, 2,
+                                               False))) for q in (1.0, 2.0)}
+    factor = (fc.correction_from_curve(linear[2.0], "pressure", fc.LINEAR_LIMIT, 2.0, NU)
+              / fc.correction_from_curve(linear[1.0], "pressure", fc.LINEAR_LIMIT, 1.0, NU))
+    for s in (0.03, 0.05, 0.08, 0.126, 0.2):
+        finite = correction(paths[2.0], 2.0, s) / correction(paths[1.0], 1.0, s)
+        assert finite == pytest.approx(factor, rel=0.03), s

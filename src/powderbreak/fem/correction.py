@@ -163,8 +163,9 @@ class CorrectionTable:
     def _finite_grid(self, criterion, strength):
         """C (walls, ratios) at s > linear_limit: the equal pair's from the finite-strain
         curves; another a/α carries the linear table's ratio dependence at the limit,
-        C(a/α)/C(1) (the finite-strain two-sphere contact is not tabulated: an approximation,
-        < 0.5 % between a/α = 0.5 and 2 under the pressure criterion in the linear table)."""
+        C(a/α)/C(1) (an approximation: < 0.5 % between a/α = 0.5 and 2 under the pressure
+        criterion in the linear table, and within 1.5 % of the two-sphere finite-strain
+        contact's for solid pairs at a/α = 2 up to s = 0.2, tests/fem/test_finite_pair.py)."""
         out = np.empty((len(self.walls), len(self.ratios)))
         for i, w in enumerate(self.walls):
             equal = correction_from_curve(self.finite_curves[(w, 1.0)], criterion, strength,
