@@ -57,12 +57,13 @@ def test_an_equal_pair_of_shells_turns_inward_where_the_plane_contact_does():
     assert pair.levels[-1].energy / (2 * plane.levels[-1].nodal_energy) == pytest.approx(1, abs=0.02)
 
 
-@pytest.mark.parametrize("alpha", [0.5, 2.0])
-def test_small_strain_limit_is_the_linear_two_sphere_contact(alpha):
-    """Unequal solid spheres (α/a = 0.5, 2) at a_c/a ≈ 0.015–0.1: the force differs from the
-    linear two-sphere contact's by c a_c/a, c = −0.08 … −0.19 measured (the equal pair's
-    −0.11 lies between; the nonlinear terms scale with a_c over the smaller radius), asserted
-    in [−0.25, −0.04]; at a_c/a = 0.015 within 0.5 %."""
+def test_small_strain_limit_is_the_linear_two_sphere_contact():
+    """Unequal solid spheres (α/a = 2; α/a = 1/2 is the same pair, test above) at
+    a_c/a ≈ 0.015–0.1: the force differs from the linear two-sphere contact's by c a_c/a,
+    c = −0.12, −0.08, −0.08 measured (−0.19 … −0.15 for α/a = 1/2; the equal pair's −0.11
+    lies between: the nonlinear terms scale with a_c over the smaller radius), asserted in
+    [−0.25, −0.04]; at a_c/a = 0.015 within 0.5 %."""
+    alpha = 2.0
     radii = (0.015, 0.04, 0.1)
     reduced = alpha / (1 + alpha)
     z = np.array(radii) ** 2 / reduced

@@ -58,14 +58,15 @@ RING_GAP = 1e-5
 
 
 @dataclass(frozen=True)
-class ContactLevel:
-    """One converged level of a finite-strain contact (nondimensional: lengths over a,
-    stresses over E, forces over E a², energies over E a³).
+class LevelQuantities:
+    """What every converged level of a finite-strain contact reports (nondimensional:
+    lengths over a, stresses over E, forces over E a², energies over E a³); the load curve
+    (:meth:`ContactPath.load_curve`) reads these.
 
     Attributes
     ----------
     approach : float
-        Plane approach z_p (units of a).
+        Approach (units of a): the plane's z_p, or the centres' z of a pair.
     force : float
         Contact force F (units of E a²).
     contact_radius : float
@@ -73,26 +74,19 @@ class ContactLevel:
     peak_pressure : float
         Largest contact pressure (units of E).
     energy : float
-        Stored energy Π of the section's body of revolution (units of E a³).
+        Stored energy Π of the sections' bodies of revolution (units of E a³).
     von_mises : float
-        Largest von Mises stress (units of E); nan where fields were not computed.
+        Largest von Mises stress of the particle (units of E); nan where fields were not
+        computed.
     tension : float
-        Largest principal tension (units of E); nan where fields were not computed.
+        Largest principal tension of the particle (units of E); nan where fields were not
+        computed.
     active : int
         Nodes in contact.
     ring : bool
         The contact is not a disc about the pole (a shell that has turned inward).
     iterations : int
         Newton iterations of the level.
-    method : str
-        "edge" (the edge-resolved step from the node-wise level) or "nodal".
-    nodal_force : float
-        F of the node-wise level (units of E a²).
-    nodal_energy : float
-        Π of the node-wise level (units of E a³): with ``nodal_force`` an exact equilibrium
-        path, dΠ/dz_p = F.
-    u : ndarray
-        Displacement dofs (units of a).
     """
 
     approach: float
@@ -105,6 +99,25 @@ class ContactLevel:
     active: int
     ring: bool
     iterations: int
+
+
+@dataclass(frozen=True)
+class ContactLevel(LevelQuantities):
+    """One converged level of a sphere against the plane: :class:`LevelQuantities`, and
+
+    Attributes
+    ----------
+    method : str
+        "edge" (the edge-resolved step from the node-wise level) or "nodal".
+    nodal_force : float
+        F of the node-wise level (units of E a²).
+    nodal_energy : float
+        Π of the node-wise level (units of E a³): with ``nodal_force`` an exact equilibrium
+        path, dΠ/dz_p = F.
+    u : ndarray
+        Displacement dofs (units of a).
+    """
+
     method: str
     nodal_force: float
     nodal_energy: float
@@ -639,4 +652,5 @@ def sphere_against_plane(contact_radii, wall_thickness=None, poisson=0.3, *,
     return PlaneContact(sphere, mat, order, formulation)
 
 
-__all__ = ["ContactLevel", "ContactPath", "PlaneContact", "sphere_against_plane", "neo_hookean"]
+__all__ = ["ContactLevel", "ContactPath", "LevelQuantities", "PlaneContact", "follow",
+           "sphere_against_plane", "neo_hookean"]

@@ -46,7 +46,7 @@ import scipy.sparse as sp
 
 from .._validate import check_choice, check_positive, check_real
 from ..errors import ConvergenceError, ParameterError
-from .finite_contact import ContactPath, PlaneContact, follow
+from .finite_contact import ContactPath, LevelQuantities, PlaneContact, follow
 from .meshes import SphereMesh, sphere_section
 from .newton import RTOL, Constraints, Step
 
@@ -122,32 +122,13 @@ class CoupledBodies:
 
 
 @dataclass(frozen=True)
-class PairLevel:
-    """One converged level of the pair (nondimensional: lengths over a, stresses over E1,
-    forces over E1 a², energies over E1 a³).
+class PairLevel(LevelQuantities):
+    """One converged level of the pair: :class:`~powderbreak.fem.finite_contact.LevelQuantities`
+    (the approach of the centres; a_c, p0 and the fields on body 1, the particle; the energy
+    Π1 + Π2), and
 
     Attributes
     ----------
-    approach : float
-        Approach of the centres z (units of a).
-    force : float
-        Contact force F (units of E1 a²).
-    contact_radius : float
-        a_c on body 1's current surface (units of a).
-    peak_pressure : float
-        Largest contact pressure on body 1 (units of E1).
-    energy : float
-        Stored energy Π1 + Π2 of the two sections (units of E1 a³).
-    von_mises : float
-        Largest von Mises stress in body 1 (units of E1); nan without fields.
-    tension : float
-        Largest principal tension in body 1 (units of E1); nan without fields.
-    active : int
-        Nodes in contact.
-    ring : bool
-        The contact is not a disc about the pole.
-    iterations : int
-        Newton iterations of the level.
     slip : float
         The pairing's lag: the largest radial distance between a node in contact and the
         point of body 2 traced under it, over a_c (–).
@@ -155,16 +136,6 @@ class PairLevel:
         Displacement dofs of the two bodies (units of a).
     """
 
-    approach: float
-    force: float
-    contact_radius: float
-    peak_pressure: float
-    energy: float
-    von_mises: float
-    tension: float
-    active: int
-    ring: bool
-    iterations: int
     slip: float
     u1: np.ndarray = field(repr=False)
     u2: np.ndarray = field(repr=False)
