@@ -11,6 +11,7 @@
    and six finite-strain curves on two worker processes), cold in a fresh cache, then read
    from the cache: target ≤ 60 s cold.
 3. The compression table (ten walls to δ/a = 0.3), cold and cached, for the record.
+4. A two-sphere finite-strain curve (fem.finite_pair, α/a = 0.5), cold, for the record.
 
 Medians of ``--repeats`` runs for (1); the tables once cold and ``--repeats`` times cached.
 The load average before and after is written beside.
@@ -89,6 +90,24 @@ def main(argv=None):
         cached_c = time.perf_counter() - t0
     lines += ["", f"3. Compression table (ten walls to δ/a = 0.3), cold on two workers: "
               f"{cold_c:.1f} s; cached {cached_c:.3f} s."]
+    # 4. a two-sphere curve, for the record
+    import numpy as np
+
+    from powderbreak.fem.finite_pair import two_spheres_finite
+    pair_times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(2):
+            _fresh_meshes()
+            with using_cache(os.path.join(tmp, f"p{k}"), True):
+                t0 = time.perf_counter()
+                pair = two_spheres_finite((0.01, 0.05, 0.15, 0.3), 0.5, candidate_factor=1.4,
+                                          elements_per_contact=6)
+                path = pair.solve(np.geomspace(1e-4, 0.12, 16), fields=True)
+                pair_times.append(time.perf_counter() - t0)
+    lines += ["", f"4. Two-sphere finite-strain curve (solid, α/a = 0.5 (a/α = 2), a_c/6 "
+              f"elements, 16 levels to z/a = 0.12, fields, the contact search at every "
+              f"level), cold: {min(pair_times):.1f} s (of 2; {len(path.levels)} levels, "
+              f"{path.stats.get('iterations', 0)} Newton iterations); for the record."]
     load_after = os.getloadavg()
     lines += ["", f"Load average (1/5/15 min) before {' '.join(f'{x:.2f}' for x in load_before)}, "
               f"after {' '.join(f'{x:.2f}' for x in load_after)}; {os.cpu_count()} cores."]
