@@ -26,9 +26,9 @@ def _at(path, z):
 
 
 def test_an_equal_pair_is_a_sphere_against_its_plane_of_symmetry():
-    """α/a = 1: at a mutual approach z the pair's force is the plane contact's at z/2 and its
-    energy twice the plane's, to Newton's tolerance (measured 5e-10 and 3e-11 after the
-    contact search's re-solve; asserted 1e-8)."""
+    """α/a = 1: at a mutual approach z the pair's edge-resolved force, a_c and p0 are the
+    plane contact's at z/2 and its energy twice the plane's, and so are the node-wise force
+    and energy, to Newton's tolerance (measured ≤ 1e-11; asserted 1e-8)."""
     radii = (0.05, 0.15)
     pair = two_spheres_finite(radii, 1.0, elements_per_contact=6).solve([0.004, 0.02],
                                                                         fields=False)
@@ -36,8 +36,11 @@ def test_an_equal_pair_is_a_sphere_against_its_plane_of_symmetry():
         [0.002, 0.01], fields=False)
     for z in (0.004, 0.02):
         a, b = _at(pair, z), _at(plane, z / 2)
-        assert a.force == pytest.approx(b.nodal_force, rel=1e-8)
-        assert a.energy == pytest.approx(2 * b.nodal_energy, rel=1e-8)
+        assert a.method == b.method == "edge"
+        for name in ("force", "contact_radius", "peak_pressure", "nodal_force"):
+            assert getattr(a, name) == pytest.approx(getattr(b, name), rel=1e-8), name
+        for name in ("energy", "nodal_energy"):
+            assert getattr(a, name) == pytest.approx(2 * getattr(b, name), rel=1e-8), name
         assert a.slip < 1e-12
 
 
@@ -82,9 +85,10 @@ def test_small_strain_limit_is_the_linear_two_sphere_contact():
 def test_mirrored_pairs_are_one_pair():
     """α/a = 2 at approach z and α/a = 1/2 at 2z are the same pair of solids a factor of two
     apart, with the particle and partner swapped: force × 4, energy × 8, a_c × 2 and p0
-    alike, up to a_c/α = 0.5 of the smaller sphere; measured within 3e-4 (force), 4e-4
-    (energy), 0.1 % (p0), 0.3 % (a_c); asserted 1e-3, 1e-3, 0.5 %, 1 % (a pairing fixed in
-    the reference configuration is 5 % apart in p0 there)."""
+    alike, up to a_c/α = 0.5 of the smaller sphere (each edge-resolved on its own particle's
+    surface); measured within 5e-4 (force), 7e-4 (energy), 0.5 % (p0), 0.3 % (a_c); asserted
+    1e-3, 1e-3, 1 %, 1 % (a pairing fixed in the reference configuration is 5 % apart in p0
+    there)."""
     radii = (0.01, 0.05, 0.15, 0.3)
     z = np.array([0.005, 0.02, 0.06, 0.12])
     big = two_spheres_finite(radii, 0.5, candidate_factor=1.4, elements_per_contact=6
@@ -96,7 +100,7 @@ def test_mirrored_pairs_are_one_pair():
         a, b = big.levels[i], small.levels[j]
         assert b.force / (4 * a.force) == pytest.approx(1, abs=1e-3)
         assert b.energy / (8 * a.energy) == pytest.approx(1, abs=1e-3)
-        assert b.peak_pressure / a.peak_pressure == pytest.approx(1, abs=5e-3)
+        assert b.peak_pressure / a.peak_pressure == pytest.approx(1, abs=1e-2)
         assert b.contact_radius / (2 * a.contact_radius) == pytest.approx(1, abs=1e-2)
         assert max(a.slip, b.slip) < 1e-5
 
@@ -115,7 +119,8 @@ def test_energy_balance_holds_for_an_unequal_pair_of_shells():
     defect = []
     for k in range(1, len(levels), 3):
         lo, mid, hi = levels[k - 1], levels[k], levels[k + 1]
-        defect.append((hi.energy - lo.energy) / (hi.approach - lo.approach) / mid.force - 1)
+        defect.append((hi.nodal_energy - lo.nodal_energy) / (hi.approach - lo.approach)
+                      / mid.nodal_force - 1)
     assert abs(defect[0]) < 1e-6 and max(map(abs, defect)) < 2e-3
     mids = levels[1::3]
     assert np.all(np.diff([lv.tension for lv in mids]) > 0)
@@ -149,40 +154,3 @@ def test_a_contact_beyond_the_candidate_zone_ends_the_path_or_is_refused():
     assert path.levels[-1].contact_radius < pair.candidate_radius
     with pytest.raises(ParameterError, match="candidate zone's edge r/a = 0.08"):
         pair.solve(z, fields=False)
-
-
-@pytest.mark.slow
-def test_the_tables_ratio_dependence_at_finite_strain_holds_for_solid_pairs():
-    """The correction table carries its radius-ratio dependence above the linear limit as
-    the linear table's at s = 1e-2 (C(a/α)/C(1) = 0.9999 for solid pairs at a/α = 2): the
-    finite-strain pairs (a/α = 2 against 1, node-wise on both) give
-    C(2)/C(1) = 0.985, 0.992, 0.995, 1.000, 1.014 at s = 0.03, 0.05, 0.08, 0.126, 0.2,
-    within 2 % of it (the node-wise p0's own noise is about 1 % in C); asserted 3 %."""
-    import dataclasses
-
-    from powderbreak import hertz as hz
-    from powderbreak.fem import correction as fc
-    from powderbreak.fem.energy import crossing, energy_at
-    e_star = float(hz.effective_modulus(1.0, NU))
-
-    def correction(path, q, s):
-        z, p = path.array("approach"), path.array("peak_pressure")
-        sigma = s * e_star
-        stored = energy_at(z, path.array("energy"), path.array("force"), crossing(z, p, sigma))
-        return stored / float(hz.critical_energy_from_effective(1 / (1 + q), e_star, sigma))
-
-    paths = {}
-    for q in (1.0, 2.0):
-        a_star = 1 / (1 + q)
-        ac = np.pi * np.array([0.02, 0.3]) * a_star / 2          # Hertz a_c at failure
-        radii = tuple(np.geomspace(0.6 * ac[0], 1.3 * ac[1], 4))
-        pair = two_spheres_finite(radii, 1 / q, elements_per_contact=4, candidate_factor=1.4)
-        paths[q] = pair.solve(np.geomspace((0.6 * ac[0]) ** 2 / a_star,
-                                           (1.3 * ac[1]) ** 2 / a_star, 24), fields=False)
-    linear = {q: dataclasses.asdict(fc._curve(("linear", 1.0, q, fc.DEFAULT_STRENGTHS, NU, 2,
-                                               False))) for q in (1.0, 2.0)}
-    factor = (fc.correction_from_curve(linear[2.0], "pressure", fc.LINEAR_LIMIT, 2.0, NU)
-              / fc.correction_from_curve(linear[1.0], "pressure", fc.LINEAR_LIMIT, 1.0, NU))
-    for s in (0.03, 0.05, 0.08, 0.126, 0.2):
-        finite = correction(paths[2.0], 2.0, s) / correction(paths[1.0], 1.0, s)
-        assert finite == pytest.approx(factor, rel=0.03), s

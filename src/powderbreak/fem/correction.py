@@ -56,6 +56,9 @@ FINITE_ELEMENTS = 6.0
 #: Candidate contact zone over the largest design radius: the ladder's last contact radius
 #: is about that radius, and each surface dof there costs one solve of the compliance.
 CANDIDATE_FACTOR = 1.25
+#: the two-sphere finite-strain curves' candidate zone over their largest design radius
+#: (at most 0.7 of the smaller sphere): a curve whose contact outgrows it ends there, said so
+FINITE_CANDIDATE = 1.4
 
 
 @dataclass(frozen=True)
@@ -161,40 +164,26 @@ class CorrectionTable:
         return float(np.exp(data))
 
     def _finite_grid(self, criterion, strength):
-        """C (walls, ratios) at s > linear_limit: the equal pair's from the finite-strain
-        curves; another a/α carries the linear table's ratio dependence at the limit,
-        C(a/α)/C(1) (an approximation: < 0.5 % between a/α = 0.5 and 2 under the pressure
-        criterion in the linear table, and within 1.5 % of the two-sphere finite-strain
-        contact's for solid pairs at a/α = 2 up to s = 0.2, tests/fem/test_finite_pair.py)."""
-        out = np.empty((len(self.walls), len(self.ratios)))
-        for i, w in enumerate(self.walls):
-            equal = correction_from_curve(self.finite_curves[(w, 1.0)], criterion, strength,
-                                          1.0, self.poisson, cap=True)
-            for j, r in enumerate(self.ratios):
-                factor = 1.0
-                if abs(r - 1.0) > 1e-12:
-                    factor = (correction_from_curve(self.curves[(w, r)], criterion,
-                                                    self.linear_limit, r, self.poisson)
-                              / correction_from_curve(self.curves[(w, 1.0)], criterion,
-                                                      self.linear_limit, 1.0, self.poisson))
-                out[i, j] = equal * factor
-        return out
+        """C (walls, ratios) at s > linear_limit from the finite-strain curves: the equal
+        pair's (a sphere on the plane of symmetry), another a/α's from the two-sphere
+        contact (:mod:`powderbreak.fem.finite_pair`), both edge-resolved."""
+        return np.array([[correction_from_curve(self.finite_curves[(w, r)], criterion,
+                                                strength, r, self.poisson, cap=True)
+                          for r in self.ratios] for w in self.walls])
 
-    def is_bound(self, wall_thickness, strength, criterion="pressure") -> bool:
-        """Whether C at (t/a, s) is a lower bound: the criterion not met by the end of the
-        finite-strain curve of a bracketing tabulated wall."""
+    def is_bound(self, wall_thickness, strength, criterion="pressure", radius_ratio=1.0) -> bool:
+        """Whether C at (t/a, s, a/α) is a lower bound: the criterion not met by the end of
+        the finite-strain curve of a bracketing tabulated wall and ratio."""
         if not self.finite:
             return False
-        walls = np.asarray(self.walls)
-        near = {walls[max(np.searchsorted(walls, wall_thickness, "right") - 1, 0)],
-                walls[min(np.searchsorted(walls, wall_thickness, "left"), len(walls) - 1)]}
-        for w in (float(x) for x in near):
-            if strength <= self.linear_limit * (1 + 1e-12) and np.isfinite(
-                    correction_from_curve(self.curves[(w, 1.0)], criterion, strength, 1.0,
-                                          self.poisson)):
-                continue                      # read from the linear curve, which meets it
-            if not _reached(self.finite_curves[(w, 1.0)], criterion, strength, self.poisson):
-                return True
+        for w in _bracket(self.walls, wall_thickness):
+            for q in _bracket(self.ratios, radius_ratio):
+                if strength <= self.linear_limit * (1 + 1e-12) and np.isfinite(
+                        correction_from_curve(self.curves[(w, q)], criterion, strength, q,
+                                              self.poisson)):
+                    continue                  # read from the linear curve, which meets it
+                if not _reached(self.finite_curves[(w, q)], criterion, strength, self.poisson):
+                    return True
         return False
 
     def deviation_limit(self, wall_thickness, criterion="pressure", tolerance=0.05) -> float:
@@ -235,6 +224,13 @@ def _interpolate_last(data, axis, x):
     return out.reshape(data.shape[:-1]) if data.ndim > 1 else out[0]
 
 
+def _bracket(axis, x):
+    """The tabulated values (floats) either side of x on an ascending axis (one at its ends)."""
+    a = np.asarray(axis)
+    return sorted({float(a[max(np.searchsorted(a, x, "right") - 1, 0)]),
+                   float(a[min(np.searchsorted(a, x, "left"), len(a) - 1)])})
+
+
 def _ladder(strengths, a_star):
     """Hertz contact radii at failure and approaches z/a covering them (mutual approach of the
     pair; for a/α = 1 the plane problem's, half of it)."""
@@ -253,7 +249,7 @@ def _curve(args):
         with using_cache(*cache[0]):
             return _curve((kind, t, q, strengths, poisson, order, fields))
     if kind == "finite":
-        return _finite_curve(t, strengths, poisson, order, fields)
+        return _finite_curve(t, strengths, poisson, order, fields, q)
     a_star = 1.0 / (1.0 + q)
     ac, z = _ladder(strengths, a_star)
     radii = tuple(np.geomspace(0.6 * ac.min(), 2.0 * ac.max(), 6))
@@ -270,23 +266,35 @@ def _curve(args):
     return curve
 
 
-def _finite_curve(t, strengths, poisson, order, fields):
-    """The finite-strain load curve of an equal pair (a sphere on the rigid plane of
-    symmetry, :mod:`powderbreak.fem.finite_contact`) from below the first strength's
-    failure to :data:`FINITE_APPROACH`, or to where a shell's contact becomes a ring (it has
-    turned inward: a real thin shell buckles out of symmetry there, and is taken to fail by
-    then) or the solve stops converging; ``stopped`` says where and why."""
-    from .finite_contact import sphere_against_plane
-    ac, _ = _ladder(strengths, 0.5)
+def _finite_curve(t, strengths, poisson, order, fields, ratio=1.0):
+    """The finite-strain load curve of a pair (a/α = ``ratio``, one material and wall) from
+    below the first strength's failure to a contact radius of about a* (the equal pair: the
+    plane approach :data:`FINITE_APPROACH`), or to where a shell's contact becomes a ring
+    (it has turned inward: a real thin shell buckles out of symmetry there, and is taken to
+    fail by then), the contact leaves the candidate zone or the solve stops converging;
+    ``stopped`` says where and why. The equal pair is a sphere on the rigid plane of
+    symmetry (:mod:`powderbreak.fem.finite_contact`), another ratio the two-sphere contact
+    (:mod:`powderbreak.fem.finite_pair`, its energy the pair's)."""
+    a_star = 1.0 / (1.0 + ratio)
+    ac, _ = _ladder(strengths, a_star)
     first = 0.6 * float(ac.min())
-    radii = tuple(np.geomspace(first, 0.5, FINITE_DESIGN_RADII))
+    top = 4.0 * FINITE_APPROACH * a_star              # mutual approach: a_c ≈ a* at the end
+    radii = tuple(np.geomspace(first, min(np.sqrt(a_star * top), 0.5), FINITE_DESIGN_RADII))
     wall = None if t >= 1.0 else t
-    problem = sphere_against_plane(radii, wall, poisson, order=order,
-                                   elements_per_contact=FINITE_ELEMENTS)
+    z = np.geomspace(first**2 / a_star, top, FINITE_LEVELS)
+    if abs(ratio - 1.0) > 1e-12:
+        from .finite_pair import two_spheres_finite
+        problem = two_spheres_finite(radii, 1.0 / ratio, 1.0, poisson, (wall, wall),
+                                     order=order, candidate_factor=FINITE_CANDIDATE,
+                                     elements_per_contact=FINITE_ELEMENTS)
+    else:
+        from .finite_contact import sphere_against_plane
+        problem = sphere_against_plane(radii, wall, poisson, order=order,
+                                       elements_per_contact=FINITE_ELEMENTS)
+        z = z * a_star           # the plane problem's approach is half the mutual one
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ValidityWarning)       # ring contacts: in the docs
-        path = problem.solve(np.geomspace(first**2, FINITE_APPROACH, FINITE_LEVELS),
-                             fields=fields, partial=True, until="ring")
+        path = problem.solve(z, fields=fields, partial=True, until="ring")
     curve = dataclasses.asdict(path.load_curve())
     curve["stopped"] = path.stopped
     curve["ring"] = path.array("ring").astype(bool)
@@ -344,14 +352,15 @@ def _build_table(poisson, walls, strengths, criteria, order, progress, radius_ra
                              "part's (finite=True)")
     cases = [("linear", t, q) for t in walls for q in radius_ratios]
     if finite:
-        cases += [("finite", t, 1.0) for t in walls]
+        cases += [("finite", t, q) for t in walls for q in radius_ratios]
     if workers == "auto":
         workers = auto_workers(len(cases))
     fields = any(c != "pressure" for c in criteria)
     from ..cache import run_cache
     here = run_cache()
     # the dearest curves first, so that two workers end together
-    order_of = sorted(range(len(cases)), key=lambda k: (cases[k][0] != "finite", cases[k][1]))
+    order_of = sorted(range(len(cases)), key=lambda k: (
+        cases[k][0] != "finite", abs(cases[k][2] - 1.0) < 1e-12, cases[k][1]))
     jobs = [(kind, t, q, tuple(FINITE_STRENGTHS if kind == "finite" else strengths), poisson,
              order, fields, (here.directory, here.enabled)) for kind, t, q in cases]
     jobs = [jobs[k] for k in order_of]
@@ -378,7 +387,7 @@ def _build_table(poisson, walls, strengths, criteria, order, progress, radius_ra
         for j, x in enumerate(grid):
             if x > LINEAR_LIMIT * (1 + 1e-12):
                 values[:, :, j] = table._finite_grid(crit, x)
-                bounds[:, :, j] = [[table.is_bound(w, x, crit)] * len(radius_ratios)
+                bounds[:, :, j] = [[table.is_bound(w, x, crit, q) for q in radius_ratios]
                                    for w in walls]
             else:
                 values[:, :, j] = [[correction_from_curve(curves[(float(w), float(q))], crit, x,
@@ -388,7 +397,7 @@ def _build_table(poisson, walls, strengths, criteria, order, progress, radius_ra
                     # where a linear curve ends before the criterion, the finite-strain one
                     missing = ~np.isfinite(values[:, :, j])
                     values[:, :, j][missing] = table._finite_grid(crit, x)[missing]
-                    bounds[:, :, j] = [[table.is_bound(w, x, crit)] * len(radius_ratios)
+                    bounds[:, :, j] = [[table.is_bound(w, x, crit, q) for q in radius_ratios]
                                        for w in walls]
         table.values[crit] = values
         table.bounds[crit] = bounds

@@ -87,6 +87,13 @@ class LevelQuantities:
         The contact is not a disc about the pole (a shell that has turned inward).
     iterations : int
         Newton iterations of the level.
+    method : str
+        "edge" (the edge-resolved step from the node-wise level) or "nodal".
+    nodal_force : float
+        F of the node-wise level (units of E a²).
+    nodal_energy : float
+        Π of the node-wise level (units of E a³): with ``nodal_force`` an equilibrium path,
+        dΠ/dz = F.
     """
 
     approach: float
@@ -99,6 +106,9 @@ class LevelQuantities:
     active: int
     ring: bool
     iterations: int
+    method: str
+    nodal_force: float
+    nodal_energy: float
 
 
 @dataclass(frozen=True)
@@ -107,20 +117,10 @@ class ContactLevel(LevelQuantities):
 
     Attributes
     ----------
-    method : str
-        "edge" (the edge-resolved step from the node-wise level) or "nodal".
-    nodal_force : float
-        F of the node-wise level (units of E a²).
-    nodal_energy : float
-        Π of the node-wise level (units of E a³): with ``nodal_force`` an exact equilibrium
-        path, dΠ/dz_p = F.
     u : ndarray
         Displacement dofs (units of a).
     """
 
-    method: str
-    nodal_force: float
-    nodal_energy: float
     u: np.ndarray = field(repr=False)
 
 
@@ -301,7 +301,8 @@ class PlaneContact:
                             int(active.sum()), ring, res.iterations, method, nodal_force,
                             nodal_energy, u)
 
-    def edge_resolved(self, u, mu, active, approach, compliance=None):
+    def edge_resolved(self, u, mu, active, approach, compliance=None, *, gap=None,
+                      variables=None, dofs=None):
         """The edge-resolved contact one Newton step from the node-wise level u (the linear
         model's discretisation, docs/model.md §7, about the deformed state).
 
@@ -319,6 +320,12 @@ class PlaneContact:
         factor: the difference is of the order of those iterates' corrections, near the
         tolerance); without it, K(u) is factored here.
 
+        Another obstacle than the plane (body 2 of a pair, :mod:`powderbreak.fem.finite_pair`)
+        gives ``gap``, the gap at each surface node at the level (units of a), ``variables``,
+        the solver's unknowns the step applies to, and ``dofs``, the bounded unknowns of the
+        surface nodes (their compliance the pair's relative one): the disc's known gap is then
+        the nodes' gap with their forces removed, interpolated on the facets.
+
         Returns ``None`` (the caller keeps the node-wise level) where the step's contact is
         not a disc with a smooth edge, or no edge brackets.
         """
@@ -329,9 +336,14 @@ class PlaneContact:
         reach = max(1.6 * r_now[last], r_now[min(last + 4, len(r_now) - 1)])
         facets = self.facets[r_now[self.facets[:, 1]] <= reach]
         m = int(facets[:, :2].max()) + 1
-        if m >= len(r_now) - 1:
+        if gap is None:
+            gap = (1.0 - approach) - z_now
+            variables, dofs = u, self.z_dofs
+        if m >= min(len(r_now) - 1, len(dofs)):
             return None
-        E = self.z_dofs[:m]
+        E = dofs[:m]
+        if compliance is None and variables is not u:
+            return None
         if compliance is None:
             from .newton import _constrained
             K, _ = self.body.linearise(u)
@@ -346,25 +358,25 @@ class PlaneContact:
         surface = Surface(E, r_now[:m], z_now[:m], r_now[facets[:, 0]], r_now[facets[:, 1]],
                           z_now[facets[:, 0]], z_now[facets[:, 1]], local,
                           r_now[facets[:, 2]] if self.order == 2 else None)
-        plane = 1.0 - approach
-        lifted = z_now[:m] + S @ mu[:m]          # the surface with the nodal forces removed
+        lifted = gap[:m] - S @ mu[:m]            # the gap with the nodal forces removed
 
         def known_gap(r):
-            return plane - surface.matrix(r) @ lifted
+            return surface.matrix(r) @ lifted
         breaks = np.unique(np.concatenate([surface.starts, surface.ends]))
         radii = r_now[:m].copy()
         radii[0] = 0.5 * radii[1]
         # Hertz's profile and one more term first; a shell flattened under the plane presses
         # a profile that needs more (the check below rejects what a basis cannot hold)
         for terms in range(PRESSURE_TERMS, 5):
-            edge = self._disc_step(u, mu, approach, compliance, surface, E, known_gap, breaks,
-                                   radii, last, terms, S.shape[0])
+            edge = self._disc_step(variables, mu, approach, compliance, surface, E,
+                                   known_gap, breaks, radii, last, terms, S.shape[0],
+                                   gap[:m], r_now[:m])
             if edge is not None:
                 return edge
         return None
 
     def _disc_step(self, u, mu, approach, compliance, surface, E, known_gap, breaks, radii,
-                   last, terms, m):
+                   last, terms, m, node_gap, node_radii):
         """The edge-resolved step with ``terms`` smooth pressure terms; None where it fails."""
         from .contact import disc_system, edge_root
         S = compliance.block[:m, :m]
@@ -385,12 +397,11 @@ class PlaneContact:
         c[0] = 0.0
         rho = np.linspace(0.0, 1.0, 81)
         pressure = np.sqrt(1 - rho**2) * sum(c[k + 1] * rho ** (2 * k) for k in range(len(c) - 1))
-        rhs = np.zeros(self.body.n_dofs)
+        rhs = np.zeros(len(u))
         rhs[E] = mu[:m] - B.T @ c                # the loads' change on E (along −z)
         du = compliance.solve(rhs)
-        r_now, z_now = self.current_surface(u)
-        gap = (1.0 - approach) - (z_now[:m] + du[E])
-        outside = r_now[:m] > a * 1.001
+        gap = node_gap - du[E]
+        outside = node_radii > a * 1.001
         if pressure[:-1].min() < -1e-6 * pressure.max() or np.any(gap[outside] < -1e-6 * approach):
             return None
         return _Edge(u + du, float(a), float(area @ c), float(pressure.max()))

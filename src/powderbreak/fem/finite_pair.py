@@ -23,16 +23,17 @@ a_c/a = 0.25 for α/a = 2). After each converged level the pairing is searched a
 current radii and the level re-solved (the continuation's ``refine``), until the radial
 distance between each node and the point traced under it is below :data:`PAIRING_LAG` of a_c:
 the gap is then the current geometry's. Mirrored pairs (α/a = 2 and 1/2, a length scale
-apart) then agree to 3e-4 in force and energy and 0.1 % in p0 at a_c/α = 0.5, where a pairing
-fixed in the reference configuration is 5 % apart in p0. The pairing is not variational —
+apart) then agree to 5e-4 in force, 7e-4 in energy and 0.5 % in p0 at a_c/α = 0.5, where a
+pairing fixed in the reference configuration is 5 % apart in p0. The pairing is not variational —
 its forces are vertical where the surfaces slope — so the energy balance dΠ/dz = F holds to
 the slope's square: 4e-8 at a_c/a = 0.04, 8e-4 at 0.25 (α/a = 2, tested).
 
-From each converged level, node-wise (no edge-resolved step: the surface compliance of the
-pair is not factored apart): F = Σ μ_i, a_c and p0 read on body 1's surface as for the plane
-(:meth:`~powderbreak.fem.finite_contact.PlaneContact._contact_radius`, the tributary-area
-p0, 1–2 % below an edge-resolved one, P2), the failure fields of body 1, and the stored
-energy Π1 + Π2 of the pair's sections.
+From each converged level: the node-wise force Σ μ_i and energy Π1 + Π2 (``nodal_force``,
+``nodal_energy``: the equilibrium path), then the edge-resolved step of the plane contact
+(:meth:`~powderbreak.fem.finite_contact.PlaneContact.edge_resolved`) on body 1's surface
+with the pair's relative compliance (Newton's factor of the pair in the variables v, the
+gap at the nodes body 2's): a_c to root precision, the smooth pressure's p0 and force; for
+the equal pair exactly the plane's (tested). The failure fields are body 1's.
 
 Nondimensional: lengths over a, stresses over E1.
 """
@@ -325,14 +326,25 @@ class SpherePair:
         forces = np.zeros(len(p.z_dofs))
         forces[self.contact] = mu
         radius, ring = p._contact_radius(u1, active, seen)
-        p0 = p._peak_pressure(u1, forces, active)
+        slip = self._slip(u1, u2, res.active, radius, traced)
+        force = nodal_force = float(mu.sum())
+        energy = nodal_energy = p.body.energy(u1) + self.partner.body.energy(u2)
+        edge = None if ring or res.active.sum() < 3 else p.edge_resolved(
+            u1, forces, active, step.parameter, res.compliance,
+            gap=c.upper - res.u[self.slots], variables=res.u, dofs=self.slots)
+        if edge is not None:
+            u1, u2 = self.body.displacements(edge.u, coupling)
+            radius, force, p0 = edge.radius, edge.force, edge.p0
+            energy = p.body.energy(u1) + self.partner.body.energy(u2)
+        else:
+            p0 = p._peak_pressure(u1, forces, active)
         vm = s1 = float("nan")
         if fields and active.any():
             vm, s1 = p._field_maxima(u1, radius)
-        slip = self._slip(u1, u2, res.active, radius, traced)
-        energy = p.body.energy(u1) + self.partner.body.energy(u2)
-        return PairLevel(step.parameter, float(mu.sum()), radius, p0, energy, vm, s1,
-                         int(res.active.sum()), ring, res.iterations, slip, u1, u2)
+        return PairLevel(step.parameter, force, radius, p0, energy, vm, s1,
+                         int(res.active.sum()), ring, res.iterations,
+                         "edge" if edge is not None else "nodal", nodal_force, nodal_energy,
+                         slip, u1, u2)
 
     def _slip(self, u1, u2, active, radius, traced):
         """The pairing's lag: max |r1 − r2| over the nodes in contact between body 1's
