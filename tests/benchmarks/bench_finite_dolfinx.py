@@ -113,7 +113,7 @@ def main(argv=None):
         f"{args.pb_rtol:g} of the largest reaction (their final residuals side by side below). "
         "powderbreak reuses a factor for the next step once an iteration has cut the residual "
         "a hundredfold (chord steps, kept while each cuts it tenfold); DOLFINx factors every "
-        "iteration. Medians of {args.reps} interleaved pairs (A B A B), BLAS on "
+        f"iteration. Medians of {args.reps} interleaved pairs (A B A B), BLAS on "
         f"one thread; load average before {before}, after {after}. Target (issue 22): the "
         "finite-strain call at most 1.5× DOLFINx's Newton solve.",
         "",
