@@ -20,13 +20,6 @@ TRUTH = {"vp_f_mat": 10.0, "critical_energy_scale": 1.0}
 
 
 @pytest.fixture(scope="module")
-def cache(_session_cache):
-    """The session's stage cache: the trials' transport is computed once, by whichever test
-    worker comes first."""
-    return _session_cache
-
-
-@pytest.fixture(scope="module")
 def example(cache):
     c = cp.load_campaign("synthetic_plant")
     models = {t.name: ft.TrialModel(c, t, cache_dir=cache) for t in c.trials}

@@ -16,18 +16,6 @@ from powderbreak.fem import compression as fc
 E, T, NU = 1e7, 0.3, 0.3
 
 
-@pytest.fixture(scope="module")
-def cache(_session_cache):
-    """The session's stage cache: the compression table is computed once, by whichever test
-    worker comes first."""
-    return _session_cache
-
-
-@pytest.fixture(scope="module")
-def table(cache):
-    return fc.compression_table(NU, cache_dir=cache)
-
-
 def _fit(tests, table, **kw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ValidityWarning)

@@ -11,21 +11,8 @@ from powderbreak.calibration import compression as cc
 from powderbreak.calibration import synthetic
 from powderbreak.cli import main
 from powderbreak.errors import ValidityWarning
-from powderbreak.fem import compression as fc
 
 E, NU = 1e7, 0.3
-
-
-@pytest.fixture(scope="module")
-def cache(_session_cache):
-    """The session's stage cache: the compression table is computed once, by whichever test
-    worker comes first."""
-    return _session_cache
-
-
-@pytest.fixture(scope="module")
-def table(cache):
-    return fc.compression_table(NU, cache_dir=cache)
 
 
 def test_a_thin_shell_curve_runs_the_command_to_its_report(tmp_path, cache, capsys):

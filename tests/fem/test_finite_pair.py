@@ -41,7 +41,7 @@ def test_an_equal_pair_is_a_sphere_against_its_plane_of_symmetry():
             assert getattr(a, name) == pytest.approx(getattr(b, name), rel=1e-8), name
         for name in ("energy", "nodal_energy"):
             assert getattr(a, name) == pytest.approx(2 * getattr(b, name), rel=1e-8), name
-        assert a.slip < 1e-12
+        assert a.lag < 1e-12
 
 
 def test_an_equal_pair_of_shells_turns_inward_where_the_plane_contact_does():
@@ -102,7 +102,7 @@ def test_mirrored_pairs_are_one_pair():
         assert b.energy / (8 * a.energy) == pytest.approx(1, abs=1e-3)
         assert b.peak_pressure / a.peak_pressure == pytest.approx(1, abs=1e-2)
         assert b.contact_radius / (2 * a.contact_radius) == pytest.approx(1, abs=1e-2)
-        assert max(a.slip, b.slip) < 1e-5
+        assert max(a.lag, b.lag) < 1e-5
 
 
 def test_energy_balance_holds_for_an_unequal_pair_of_shells():

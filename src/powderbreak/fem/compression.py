@@ -155,25 +155,27 @@ class CompressionTable:
     stopped: tuple = field(default=(), compare=False)
     inversion: tuple = field(default=(), compare=False)
 
+    def _bracket(self, wall):
+        """The rows of the (one or two) tabulated walls that bracket t/a = ``wall``."""
+        t = check_real("wall_thickness (t/a)", wall, lower=0.0, upper=1.0, upper_open=False)
+        walls = np.asarray(self.walls)
+        return {max(int(np.searchsorted(walls, t, "right")) - 1, 0),
+                min(int(np.searchsorted(walls, t, "left")), len(walls) - 1)}
+
     def max_displacement(self, wall) -> float:
         """The largest δ/a (–) the table covers at t/a = ``wall``: the shorter curve of the
         two walls that bracket it."""
-        t = check_real("wall_thickness (t/a)", wall, lower=0.0, upper=1.0, upper_open=False)
-        walls = np.asarray(self.walls)
-        lo = max(int(np.searchsorted(walls, t, "right")) - 1, 0)
-        hi = min(int(np.searchsorted(walls, t, "left")), len(walls) - 1)
         d = np.asarray(self.displacements)
-        return float(min(d[np.isfinite(self.force[k])].max() for k in {lo, hi}))
+        return float(min(d[np.isfinite(self.force[k])].max() for k in self._bracket(wall)))
 
     def inversion_displacement(self, wall) -> float:
         """The δ/a (–) beyond which a shell of t/a = ``wall`` has turned inward (the
         earlier of the two walls that bracket it; inf where neither does)."""
-        t = check_real("wall_thickness (t/a)", wall, lower=0.0, upper=1.0, upper_open=False)
-        walls = np.asarray(self.walls)
-        lo = max(int(np.searchsorted(walls, t, "right")) - 1, 0)
-        hi = min(int(np.searchsorted(walls, t, "left")), len(walls) - 1)
-        onsets = np.asarray(self.inversion if self.inversion else [np.nan] * len(walls), float)
-        return float(min(np.inf if np.isnan(onsets[k]) else onsets[k] for k in {lo, hi}))
+        rows = self._bracket(wall)
+        if not self.inversion:
+            return float("inf")
+        onsets = np.asarray(self.inversion, float)
+        return float(min(np.inf if np.isnan(onsets[k]) else onsets[k] for k in rows))
 
     def _check(self, wall, displacement):
         t = check_real("wall_thickness (t/a)", wall, lower=0.0, upper=1.0, upper_open=False)

@@ -130,14 +130,14 @@ class PairLevel(LevelQuantities):
 
     Attributes
     ----------
-    slip : float
+    lag : float
         The pairing's lag: the largest radial distance between a node in contact and the
         point of body 2 traced under it, over a_c (–).
     u1, u2 : ndarray
         Displacement dofs of the two bodies (units of a).
     """
 
-    slip: float
+    lag: float
     u1: np.ndarray = field(repr=False)
     u2: np.ndarray = field(repr=False)
 
@@ -181,10 +181,14 @@ class SpherePair:
         self.contact = np.nonzero(p.reference[0] <= self.candidate_radius)[0]
         self.slots = p.z_dofs[self.contact]
         self.fixed = np.concatenate([p.fixed, p.body.n_dofs + q.fixed])
-        self.body = CoupledBodies(p.body, q.body, self._tracing(np.zeros(p.body.n_dofs),
-                                                                 np.zeros(q.body.n_dofs)))
+        self.body = CoupledBodies(p.body, q.body, self._reference_tracing())
         self._couplings = {}         # id(step) -> (step, the pairing it was solved in)
         self._rtol = RTOL
+
+    def _reference_tracing(self):
+        """The pairing of the undeformed surfaces (:meth:`_tracing` at u = 0)."""
+        return self._tracing(np.zeros(self.particle.body.n_dofs),
+                             np.zeros(self.partner.body.n_dofs))
 
     def _tracing(self, u1, u2):
         """The coupling C that traces body 2's surface under each of body 1's contact nodes
@@ -220,7 +224,7 @@ class SpherePair:
     def _refine(self, step: Step, factorize, stats):
         """Contact search: trace body 2 again at the current radii of body 1's nodes and
         re-solve the level from the same state in the new variables, until the pairing's
-        lag (:meth:`_slip`) is below :data:`PAIRING_LAG` of a_c (a step of the
+        lag (:meth:`_lag`) is below :data:`PAIRING_LAG` of a_c (a step of the
         continuation, :func:`~powderbreak.fem.newton.continuation`'s ``refine``): the
         surfaces pair where they are, whatever they have slid (finite sliding)."""
         from .newton import newton
@@ -229,7 +233,7 @@ class SpherePair:
             u1, u2 = self.body.displacements(step.result.u)
             radius, _ = self.particle._contact_radius(
                 u1, *self._seen(step.result.u, step.result.active, step.constraints)[1:])
-            if self._slip(u1, u2, step.result.active, radius, self.traced) < PAIRING_LAG:
+            if self._lag(u1, u2, step.result.active, radius, self.traced) < PAIRING_LAG:
                 break
             old = self.body.T
             self.body.set_coupling(self._tracing(u1, u2))
@@ -282,8 +286,7 @@ class SpherePair:
         check_choice("until", until, ("end", "ring"))
         self._rtol = RTOL if rtol is None else rtol
         self._couplings = {}         # id(step) -> (step, the pairing it was solved in)
-        self.body.set_coupling(self._tracing(np.zeros(self.particle.body.n_dofs),
-                                             np.zeros(self.partner.body.n_dofs)))
+        self.body.set_coupling(self._reference_tracing())      # a path starts undeformed
         return follow(self, z, fields, rtol, partial, until,
                       {"refine": self._refine, **options}, limit=self._beyond_zone)
 
@@ -326,7 +329,7 @@ class SpherePair:
         forces = np.zeros(len(p.z_dofs))
         forces[self.contact] = mu
         radius, ring = p._contact_radius(u1, active, seen)
-        slip = self._slip(u1, u2, res.active, radius, traced)
+        lag = self._lag(u1, u2, res.active, radius, traced)
         force = nodal_force = float(mu.sum())
         energy = nodal_energy = p.body.energy(u1) + self.partner.body.energy(u2)
         edge = None if ring or res.active.sum() < 3 else p.edge_resolved(
@@ -344,9 +347,9 @@ class SpherePair:
         return PairLevel(step.parameter, force, radius, p0, energy, vm, s1,
                          int(res.active.sum()), ring, res.iterations,
                          "edge" if edge is not None else "nodal", nodal_force, nodal_energy,
-                         slip, u1, u2)
+                         lag, u1, u2)
 
-    def _slip(self, u1, u2, active, radius, traced):
+    def _lag(self, u1, u2, active, radius, traced):
         """The pairing's lag: max |r1 − r2| over the nodes in contact between body 1's
         node and the point of body 2 traced under it (``traced``: facet nodes and weights),
         in the current configuration, over a_c."""
