@@ -38,8 +38,6 @@ def test_readme_python_snippets_run(default_correction_table, monkeypatch):
     """The README's snippets run and give the numbers it states; the correction table comes
     from the session's disk cache (built once by the fixture), never from a module global an
     earlier test left, so the test takes the same time alone and in the suite."""
-    from powderbreak.fem import correction
-    monkeypatch.setattr(correction, "_TABLES", {})
     first, second, _ = _blocks("python")
     namespace = {}
     exec(compile(first, "README.md", "exec"), namespace)

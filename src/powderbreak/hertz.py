@@ -25,7 +25,6 @@ import numpy as np
 
 from ._validate import check_positive, check_real, positive_array
 from .parameters import Material
-from .registry import Registry
 
 
 # --- effective quantities --------------------------------------------------------------------
@@ -313,25 +312,14 @@ def critical_energy_from_effective(eff_radius, eff_modulus, failure_stress):
     return np.pi**5 / 60.0 * np.asarray(eff_radius, float) ** 3 * failure_stress**5 / eff_modulus**4
 
 
-#: Critical-energy correction providers by method: each returns C for (wall_thickness t/a,
-#: strength σ_f/E*, criterion, poisson, radius_ratio). A provider registers itself here when
-#: its module is imported (``powderbreak.fem.correction`` registers "fem"); the core never
-#: imports that module at load time — asking for a method imports the module named for it
-#: in :data:`PROVIDER_MODULES`, which registers it.
-CORRECTION_PROVIDERS: Registry = Registry("critical-energy correction provider")
-PROVIDER_MODULES = {"fem": "powderbreak.fem.correction"}
-CRITICAL_ENERGY_METHODS = ("hertz", *PROVIDER_MODULES)
+#: How :func:`critical_energy` finds the energy: Hertz's (5.8), or (5.8) times a
+#: finite-element correction C that the caller passes in (``correction=``): the core never
+#: reaches the finite elements itself (docs/model.md §7).
+CRITICAL_ENERGY_METHODS = ("hertz", "fem")
 FAILURE_CRITERIA = ("pressure", "von_mises", "tension")
 #: Contact radius over particle radius at failure above which Hertz's small-strain theory
 #: (and the linear finite elements) are extrapolated: flagged with a ValidityWarning.
 SMALL_STRAIN_CONTACT = 0.1
-
-
-def _provider(method):
-    if method not in CORRECTION_PROVIDERS:
-        import importlib
-        importlib.import_module(PROVIDER_MODULES[method])     # registers the provider
-    return CORRECTION_PROVIDERS[method]
 
 
 def failure_contact_ratio(radius_1, radius_2, body_1, body_2=None, stress=None):
@@ -410,8 +398,10 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
     criterion : str, optional
         "pressure" (p0 = σ_f, the report's), "von_mises" or "tension"; "fem" only.
     correction : callable, optional
-        The correction C(t/a, s, criterion, ν, a/α) (–) to use with ``method="fem"``, e.g. a
-        correction table's :meth:`provider`; ``None`` loads the default table (cached on disk).
+        The correction C(t/a, s, criterion, ν, a/α) (–), required by ``method="fem"``: a
+        correction table's :meth:`provider`, or
+        :class:`powderbreak.fem.correction.DefaultProvider` (the default tables, cached on
+        disk).
     stress : float, optional
         The stress (Pa) replacing σ_f (the contact yield stress for the yield velocity).
     equal_pair_correction : bool, optional
@@ -433,6 +423,11 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
     from ._validate import check_choice
     check_choice("method", method, CRITICAL_ENERGY_METHODS)
     check_choice("criterion", criterion, FAILURE_CRITERIA)
+    if method == "fem" and correction is None:
+        from .errors import ParameterError
+        raise ParameterError("method = 'fem' needs correction=: the finite-element correction "
+                             "C(t/a, s, criterion, ν, a/α), e.g. a correction table's "
+                             "provider() or powderbreak.fem.correction.DefaultProvider()")
     sigma = material_1.failure_stress if stress is None else stress
     material_2 = material_1 if material_2 is None else material_2
     a_star = effective_radius(radius_1, radius_2)
@@ -456,10 +451,9 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
     flat = np.isinf(r2)
     ratio_12 = np.where(flat | equal_pair_correction, 1.0,
                         np.asarray(radius_1, float) / np.where(flat, 1.0, r2))
-    provider = _provider(method) if correction is None else correction
     s_pair = sigma / e_star
     strength = np.where(flat, 2.0 * s_pair, s_pair)
-    corr = np.vectorize(lambda s, q: provider(wall, s, criterion, material_1.poisson_ratio, q),
+    corr = np.vectorize(lambda s, q: correction(wall, s, criterion, material_1.poisson_ratio, q),
                         otypes=[float])(strength, ratio_12)
     return base * corr
 

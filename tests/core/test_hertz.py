@@ -223,3 +223,15 @@ def test_equal_pair_contact_ratio_at_failure():
     zf = float(hz.failure_approach(2.5e-5, e_star, TABLE3.failure_stress))
     assert float(hz.equal_pair_failure_contact_ratio(s)) == pytest.approx(
         np.sqrt(2.5e-5 * zf) / 5e-5, rel=1e-13)
+
+
+def test_fem_method_needs_the_correction_passed_in():
+    """The core never loads the finite elements itself: method "fem" without a correction is
+    refused with what to pass, and with one it multiplies (5.8) by it."""
+    from powderbreak.errors import ParameterError
+    with pytest.raises(ParameterError, match="needs correction="):
+        hz.critical_energy(5e-5, 5e-5, TABLE3, method="fem")
+    base = float(hz.critical_energy(5e-5, 5e-5, TABLE3))
+    halved = float(hz.critical_energy(5e-5, 5e-5, TABLE3, method="fem",
+                                      correction=lambda *args: 0.5))
+    assert halved == pytest.approx(0.5 * base, rel=1e-14)

@@ -32,3 +32,14 @@ def test_a_table_curve_keeps_its_meshes_in_the_caller_s_cache(tmp_path, enabled)
     correction._curve(("linear", 0.311, 1.0, (3e-3,), 0.3, 1, False, (folder, enabled)))
     stored = list(folder.glob("sphere-mesh-*.pkl")) if folder.exists() else []
     assert len(stored) == (1 if enabled else 0)
+
+
+def test_default_provider_reads_the_default_tables(default_correction_table):
+    """DefaultProvider is the default table (from the session's disk cache) as an object the
+    caller holds; another Poisson's ratio than its own is refused, not silently read."""
+    from powderbreak.errors import ParameterError
+    from powderbreak.fem.correction import DefaultProvider
+    provider = DefaultProvider(0.3)
+    assert provider(0.2, 1e-3) == default_correction_table.correction(0.2, 1e-3)
+    with pytest.raises(ParameterError, match="DefaultProvider"):
+        provider(0.2, 1e-3, "pressure", 0.25)

@@ -557,40 +557,39 @@ def correction_table(poisson=0.3, walls=DEFAULT_WALLS, strengths=DEFAULT_STRENGT
         poisson, walls, strengths, criteria, order, progress, radius_ratios, workers, finite))
 
 
-_TABLES: dict = {}
-
-
-def correction(wall_thickness, strength, criterion="pressure", poisson=0.3,
-               radius_ratio=1.0) -> float:
-    """The default provider of :func:`powderbreak.hertz.critical_energy` (method "fem", no
-    ``correction`` given): C from the default table for ``poisson`` (equal pairs, built once
-    and kept in the disk cache, so every call sees the same deterministic table), with its
-    finite-strain part where s exceeds the linear table's :data:`LINEAR_LIMIT`. A scene
-    passes its own table explicitly instead.
+class DefaultProvider:
+    """The default correction C(t/a, s, criterion, ν, a/α) for
+    :func:`powderbreak.hertz.critical_energy` (``method="fem"``): the default table for
+    ``poisson`` (equal pairs, built once and kept in the disk cache, so every provider sees
+    the same deterministic table), with its finite-strain part where s exceeds the linear
+    table's :data:`LINEAR_LIMIT`. The provider holds the tables it has read; it is the
+    caller's object (no module state), and a scene passes its own table's provider instead.
 
     Parameters
     ----------
-    wall_thickness : float
-        t/a (–); 1 for a solid sphere.
-    strength : float
-        s = σ_f/E* (–) of the pair.
-    criterion : str, optional
-        "pressure", "von_mises" or "tension".
     poisson : float, optional
-        Poisson's ratio ν (–).
-    radius_ratio : float, optional
-        a/α (–); the default table holds 1 only.
-
-    Returns
-    -------
-    float
-        Correction C = E_c/E_r(5.8) (–).
+        Poisson's ratio ν (–) of the tables.
+    cache_dir : str or Path, optional
+        The disk cache of the tables (default :func:`~powderbreak.cache.default_cache_dir`).
     """
-    finite = strength > LINEAR_LIMIT * (1 + 1e-12)
-    key = (round(float(poisson), 12), finite)
-    if key not in _TABLES:
-        _TABLES[key] = correction_table(poisson, finite=finite)
-    return _TABLES[key].correction(wall_thickness, strength, criterion, radius_ratio)
 
+    def __init__(self, poisson=0.3, cache_dir=None):
+        self.poisson, self.cache_dir, self._tables = float(poisson), cache_dir, {}
 
-hz.CORRECTION_PROVIDERS.register("fem", correction)
+    def table(self, finite: bool) -> CorrectionTable:
+        """The linear table, or with ``finite`` the one with its finite-strain part."""
+        if finite not in self._tables:
+            self._tables[finite] = correction_table(self.poisson, cache_dir=self.cache_dir,
+                                                    finite=finite)
+        return self._tables[finite]
+
+    def __call__(self, wall_thickness, strength, criterion="pressure", poisson=None,
+                 radius_ratio=1.0) -> float:
+        """C = E_c/E_r(5.8) (–) at t/a (1 for a solid sphere), s = σ_f/E* of the pair, the
+        criterion ("pressure", "von_mises" or "tension") and a/α (the default table holds
+        1 only); ``poisson``, when given, must be the provider's own."""
+        if poisson is not None and abs(float(poisson) - self.poisson) > 1e-12:
+            raise ParameterError(f"poisson = {poisson!r}: this provider's tables are for "
+                                 f"ν = {self.poisson:g}; make one with DefaultProvider({poisson!r})")
+        finite = strength > LINEAR_LIMIT * (1 + 1e-12)
+        return self.table(finite).correction(wall_thickness, strength, criterion, radius_ratio)
