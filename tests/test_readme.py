@@ -95,3 +95,31 @@ def test_readme_size_distribution_example_reads(tmp_path):
     # upper class bounds in µm → metres; cumulative fraction from the class shares
     np.testing.assert_allclose(m.edges[1:], [10e-6, 20e-6, 50e-6, 100e-6, 200e-6])
     np.testing.assert_allclose(m.cumulative[1:], [0.005, 0.05, 0.35, 0.8, 1.0])
+
+
+def test_readme_layout_table_matches_the_tree():
+    """Every path the Layout table names exists, every module and package of the package is
+    named, and each sits in the layer tests/test_layering.py declares for it."""
+    from test_layering import LAYERS, layer
+    text = README
+    table = text[text.index("## Layout"):text.index("## Where the report is corrected")]
+    root = Path(__file__).parents[1]
+    named = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 3 or not cells[1].startswith("`"):
+            continue
+        paths = re.findall(r"`([^`]+)`", cells[1])
+        first = Path(paths[0])
+        for p in paths:
+            path = Path(p) if "/" in p.rstrip("/") or p.endswith("/") else first.parent / p
+            assert (root / path).exists(), f"README Layout names {path}, which is not there"
+            named[path.as_posix().rstrip("/")] = cells[0]
+    package = root / "src" / "powderbreak"
+    for entry in package.iterdir():
+        if entry.name.startswith(("__", ".")) or not (entry.suffix == ".py" or entry.is_dir()):
+            continue
+        key = (entry.relative_to(root)).as_posix()
+        assert key in named, f"README Layout does not name {key}"
+        module = entry.stem if entry.suffix == ".py" else entry.name
+        assert named[key] == LAYERS[layer(module)][0], (key, named[key])

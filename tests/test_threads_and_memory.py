@@ -32,7 +32,7 @@ def test_small_pages_inside_and_numpy_s_own_setting_after(before):
 
 
 def test_switched_off_small_pages_changes_nothing(monkeypatch):
-    monkeypatch.setattr(_memory, "ENABLED", False)
+    monkeypatch.setenv(_memory.SWITCH, "off")
     previous = multiarray._set_madvise_hugepage(True)
     try:
         with _memory.small_pages():
@@ -69,7 +69,7 @@ def test_the_command_line_and_run_scene_run_on_small_pages(monkeypatch):
         assert main(["run", "critical_energy", "--quiet", "--no-cache"]) == 130
         with pytest.raises(KeyboardInterrupt):
             from powderbreak.scenes import load_scene
-            runner.run_scene(load_scene("critical_energy"), write=False, progress=False)
+            runner.run_scene(load_scene("critical_energy"), progress=False)
         assert _advice() is True
     finally:
         multiarray._set_madvise_hugepage(previous)

@@ -5,4 +5,6 @@ staged pipeline sit on top (``powderbreak.scenes``, ``powderbreak.pipeline``), w
 command line in ``powderbreak.cli``.
 """
 
-__version__ = "0.1.0"
+from ._version import __version__
+
+__all__ = ["__version__"]

@@ -16,8 +16,15 @@ from __future__ import annotations
 
 import contextlib
 
-#: On unless a benchmark switches it off to measure its effect (it changes speed only).
-ENABLED = True
+#: The environment variable that switches the advice off ("off"), for a benchmark that
+#: measures its effect: read at each use (and seen by pool workers), it changes speed only.
+SWITCH = "POWDERBREAK_SMALL_PAGES"
+
+
+def enabled() -> bool:
+    """Whether powderbreak turns the advice off (:data:`SWITCH` is not "off")."""
+    import os
+    return os.environ.get(SWITCH, "on").strip().lower() != "off"
 
 
 def _setter():
@@ -33,7 +40,7 @@ def _setter():
 def advise_small_pages() -> bool | None:
     """Turn numpy's huge-page advice off for the rest of this process; returns the previous
     setting (None: nothing was changed)."""
-    setter = _setter() if ENABLED else None
+    setter = _setter() if enabled() else None
     return None if setter is None else bool(setter(False))
 
 

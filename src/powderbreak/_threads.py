@@ -12,15 +12,23 @@ from __future__ import annotations
 
 import contextlib
 
-#: The limit is on unless a benchmark switches it off to measure its effect (an A/B knob: it
-#: changes speed, never results).
-ENABLED = True
+#: The environment variable that switches the limit off ("off"), for a benchmark that
+#: measures its effect: read at each use (and seen by pool workers), it changes speed, never
+#: results.
+SWITCH = "POWDERBREAK_BLAS_LIMIT"
+
+
+def enabled() -> bool:
+    """Whether powderbreak limits the BLAS threads (:data:`SWITCH` is not "off")."""
+    import os
+    return os.environ.get(SWITCH, "on").strip().lower() != "off"
 
 
 #: threadpoolctl's view of the loaded libraries, and how many modules were loaded when it
 #: was taken: a fresh ``threadpool_limits`` reads /proc/self/maps every time (1.4 ms in a
 #: process with the finite elements and matplotlib loaded, 16 % of a fit's time in its
-#: population-balance segments), a kept controller limits in microseconds.
+#: population-balance segments), a kept controller limits in microseconds. A memo of one
+#: entry, keyed by the modules loaded; it holds no result, only which libraries to limit.
 _CONTROLLER: dict = {"modules": -1, "controller": None}
 
 
@@ -41,7 +49,7 @@ def _controller():
 @contextlib.contextmanager
 def blas_threads(limit: int = 1):
     """Limit the BLAS thread pools (OpenBLAS, MKL, BLIS) to ``limit`` inside the block."""
-    controller = _controller() if ENABLED else None
+    controller = _controller() if enabled() else None
     if controller is None:
         yield
         return
@@ -81,7 +89,7 @@ def pool_worker_setup() -> None:
         threading.Thread(target=end_with_parent, daemon=True, name="end-with-parent").start()
     from ._memory import advise_small_pages
     advise_small_pages()
-    if not ENABLED:
+    if not enabled():
         return
     try:
         from threadpoolctl import threadpool_limits

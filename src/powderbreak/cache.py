@@ -212,3 +212,38 @@ def using_cache(directory: Path | None, enabled: bool = True):
         yield
     finally:
         _RUN_CACHE.reset(token)
+
+
+class Memo:
+    """A bounded, keyed memo of values that are never changed once built (a mesh): the
+    least recently used entry goes past ``maxsize``. It may only hold what its key fixes
+    completely (every argument of the build), so it can change the time of a call, never its
+    result; the key's owner says so where it uses one (tests/core/test_cache.py shows it).
+
+    Parameters
+    ----------
+    maxsize : int
+        Entries kept, ≥ 1.
+    """
+
+    def __init__(self, maxsize: int):
+        if isinstance(maxsize, bool) or not isinstance(maxsize, int) or maxsize < 1:
+            raise ValueError(f"maxsize = {maxsize!r}: allowed a whole number ≥ 1")
+        import collections
+        self.maxsize, self._items = maxsize, collections.OrderedDict()
+
+    def get(self, key, build):
+        """The value for ``key``: kept, or ``build()`` kept now."""
+        if key in self._items:
+            self._items.move_to_end(key)
+            return self._items[key]
+        value = self._items[key] = build()
+        while len(self._items) > self.maxsize:
+            self._items.popitem(last=False)
+        return value
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def clear(self) -> None:
+        self._items.clear()

@@ -24,29 +24,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import check_positive, check_real, positive_array
-from .parameters import Material
+from .geometry import sphere_volume
+from .parameters import Material, plane_strain_modulus  # noqa: F401 (the contact's E')
 
 
 # --- effective quantities --------------------------------------------------------------------
-
-def plane_strain_modulus(young_modulus, poisson_ratio):
-    """E' = E/(1 − ν²) (Pa): one body's share of the contact modulus, 1/E* = 1/E'_1 + 1/E'_2
-    (5.3).
-
-    Parameters
-    ----------
-    young_modulus : float or array_like
-        Young's modulus E (Pa).
-    poisson_ratio : float or array_like
-        Poisson's ratio ν (–).
-
-    Returns
-    -------
-    float or ndarray
-        Plane-strain modulus E' (Pa).
-    """
-    return np.asarray(young_modulus, float) / (1.0 - np.asarray(poisson_ratio, float) ** 2)
-
 
 def effective_modulus(young_1, poisson_1, young_2=None, poisson_2=None):
     """E* (Pa) from 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2 (5.3); the second body defaults to the
@@ -130,7 +112,7 @@ def sphere_mass(radius, density):
     float or ndarray
         Mass m (kg).
     """
-    return 4.0 / 3.0 * np.pi * np.asarray(radius, float) ** 3 * density
+    return sphere_volume(radius) * density
 
 
 def reduced_mass(mass_1, mass_2):
@@ -446,7 +428,7 @@ def critical_energy(radius_1, radius_2, material_1: Material, material_2=None,
             raise ParameterError(f"criterion = {criterion!r} needs method = 'fem'; the Hertz "
                                  "energy (5.8) is defined by the peak pressure")
         return base
-    wall = 1.0 if structure is None or structure.kind == "solid" else structure.wall_thickness_ratio
+    wall = 1.0 if structure is None else structure.wall_ratio
     r2 = np.asarray(radius_2, float)
     flat = np.isinf(r2)
     ratio_12 = np.where(flat | equal_pair_correction, 1.0,
@@ -623,6 +605,16 @@ class AxisymmetricStress:
         p = self.principal()
         return np.sqrt(0.5 * ((p[..., 0] - p[..., 1]) ** 2 + (p[..., 1] - p[..., 2]) ** 2
                               + (p[..., 2] - p[..., 0]) ** 2))
+
+
+#: Huber's maximum shear on the axis under the Hertz pressure at ν = 0.3, and its depth, as
+#: the literature quotes them (Johnson 1985 §3.4: 0.31 p0 at 0.48 a; three digits in
+#: docs/model.md §5): the independent oracle of the Huber field and of the finite elements
+HUBER_MAX_SHEAR_QUOTED = 0.310          # p0
+HUBER_MAX_SHEAR_DEPTH_QUOTED = 0.481    # a_c
+#: the same maximum from the closed form (:func:`huber_stress`) to six digits (p0): the
+#: reference of the finite elements' convergence, whose errors go below the quoted digits
+HUBER_MAX_SHEAR = 0.310020
 
 
 def huber_stress(r, z, contact_radius, peak_pressure, poisson_ratio) -> AxisymmetricStress:

@@ -42,6 +42,7 @@ from scipy.optimize import brentq
 
 from ._validate import check_choice, check_positive, check_real
 from .errors import ParameterError, ValidityWarning
+from .geometry import sphere_volume
 from .registry import Registry
 
 
@@ -378,7 +379,7 @@ def bond_number(diameters, solid_density, hamaker=8.6e-20, separation=4e-10, gra
         Bond number Bo (–).
     """
     d = np.asarray(diameters, float)
-    return (hamaker * d / (24 * separation**2)) / (np.pi / 6 * d**3 * solid_density * gravity)
+    return (hamaker * d / (24 * separation**2)) / (sphere_volume(d / 2) * solid_density * gravity)
 
 
 def cohesive_porosity(porosity, bond, m=1.0, n=0.25):

@@ -17,6 +17,25 @@ from .errors import ParameterError
 from .units import DIMENSIONLESS, unit_of
 
 
+def plane_strain_modulus(young_modulus, poisson_ratio):
+    """E' = E/(1 − ν²) (Pa): one body's share of the contact modulus, 1/E* = 1/E'_1 + 1/E'_2
+    (5.3).
+
+    Parameters
+    ----------
+    young_modulus : float or array_like
+        Young's modulus E (Pa).
+    poisson_ratio : float or array_like
+        Poisson's ratio ν (–).
+
+    Returns
+    -------
+    float or ndarray
+        Plane-strain modulus E' (Pa).
+    """
+    return np.asarray(young_modulus, float) / (1.0 - np.asarray(poisson_ratio, float) ** 2)
+
+
 def _check_fields(obj, **checks):
     for name, check in checks.items():
         object.__setattr__(obj, name, check(f"{type(obj).__name__}.{name}", getattr(obj, name)))
@@ -103,7 +122,6 @@ class Material:
     @property
     def plane_strain_modulus(self) -> float:
         """E/(1 − ν²) (Pa) of the contact modulus, one body's share of E* (5.3)."""
-        from .hertz import plane_strain_modulus
         return float(plane_strain_modulus(self.contact_modulus, self.poisson_ratio))
 
 
@@ -129,7 +147,6 @@ class Wall:
     @property
     def plane_strain_modulus(self) -> float:
         """E/(1 − ν²) (Pa), the wall's share of the particle–wall E* (5.3)."""
-        from .hertz import plane_strain_modulus
         return float(plane_strain_modulus(self.young_modulus, self.poisson_ratio))
 
 
@@ -261,10 +278,15 @@ class ParticleStructure:
             _check_fields(self, wall_thickness_ratio=lambda f, v: check_real(f, v, lower=0.0,
                                                                            upper=1.0))
 
+    @property
+    def wall_ratio(self) -> float:
+        """t/a (–), 1 for a solid particle (its wall is the whole radius): the package's one
+        number for a wall (the correction table's axis too)."""
+        return 1.0 if self.kind == "solid" else float(self.wall_thickness_ratio)
+
     def wall_thickness(self, radius):
         """Wall thickness t (m) of a particle of outer radius ``radius`` (m); a for solid."""
-        ratio = 1.0 if self.kind == "solid" else self.wall_thickness_ratio
-        return ratio * np.asarray(radius, dtype=float)
+        return self.wall_ratio * np.asarray(radius, dtype=float)
 
 
 @dataclass(frozen=True)

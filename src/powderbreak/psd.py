@@ -17,6 +17,7 @@ from scipy.special import erf
 
 from ._validate import check_positive, check_real
 from .errors import ParameterError
+from .geometry import sphere_volume
 from .registry import ModelSpec, Registry, check_parameters, parameter
 
 
@@ -85,34 +86,6 @@ def rosin_rammler_volume(radii, characteristic_diameter, spread):
     check_positive("spread", spread)
     d = 2 * bin_edges(radii)
     return np.diff(1 - np.exp(-(d / characteristic_diameter) ** spread))
-
-
-def read_laser_diffraction(path, radii, tolerance=1.0, size_convention="upper"):
-    """Volume fraction per bin of the scene's radii from a size-distribution file: the strict
-    CSV (``size_um`` with ``volume_percent`` per class, classes ending at the size, or
-    ``cumulative_percent``) or an instrument export (:mod:`powderbreak.psd_files`).
-
-    Validated: sizes positive, values non-negative (cumulative non-decreasing), totals 100 %
-    within ``tolerance`` %; otherwise a :class:`ParameterError` naming the file and line.
-
-    Parameters
-    ----------
-    path : str or Path
-        The file (sizes in µm, mm or m by its header; values in %).
-    radii : array_like
-        (n,) pivot radii (m), increasing geometrically.
-    tolerance : float, optional
-        Allowed departure of the total from 100 % (percentage points).
-    size_convention : str, optional
-        'upper', 'lower' or 'mid': what a size column whose header does not say stands for.
-
-    Returns
-    -------
-    ndarray
-        (n,) volume fraction per bin (–).
-    """
-    from .psd_files import read_size_distribution
-    return read_size_distribution(path, tolerance, size_convention).volume_fractions(radii)
 
 
 # --- the distributions a scene may name: one registration each ---------------------------------
@@ -225,7 +198,7 @@ def number_from_volume(radii, volume_fractions, solids_volume_fraction=1.0):
     y = np.asarray(volume_fractions, float)
     if y.sum() <= 0:
         raise ParameterError("the size distribution is empty: no volume in any size class")
-    v = 4.0 / 3.0 * np.pi * np.asarray(radii, float) ** 3
+    v = sphere_volume(radii)
     return solids_volume_fraction * (y / y.sum()) / v
 
 

@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ParameterError
+from .psd import bin_edges
 
 #: Column vocabularies: role → patterns matched against a header cell, normalised to lower
 #: case with µ/μ written as "u" and spaces collapsed (the case-sensitive Q3/q3 of Sympatec
@@ -100,7 +101,6 @@ class MeasuredDistribution:
     def volume_fractions(self, radii):
         """Volume fraction per size class of a scene (radii m, cell edges between them),
         from the cumulative curve interpolated linearly in log size (0 below, 1 above)."""
-        from .psd import bin_edges
         d = 2 * bin_edges(radii)
         cdf = np.interp(np.log(d), np.log(self.edges), self.cumulative, left=0.0, right=1.0)
         return np.diff(cdf)
@@ -458,3 +458,30 @@ def _cumulative(path, size_role, value_role, sizes, values, lines, lower_first, 
         edges = np.concatenate([[lower], edges])
     cum = np.concatenate([[0.0], cum])
     return edges, np.clip(cum, 0.0, 1.0)
+
+
+def read_laser_diffraction(path, radii, tolerance=1.0, size_convention="upper"):
+    """Volume fraction per bin of the scene's radii from a size-distribution file: the strict
+    CSV (``size_um`` with ``volume_percent`` per class, classes ending at the size, or
+    ``cumulative_percent``) or an instrument export (:func:`read_size_distribution`).
+
+    Validated: sizes positive, values non-negative (cumulative non-decreasing), totals 100 %
+    within ``tolerance`` %; otherwise a :class:`ParameterError` naming the file and line.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (sizes in µm, mm or m by its header; values in %).
+    radii : array_like
+        (n,) pivot radii (m), increasing geometrically.
+    tolerance : float, optional
+        Allowed departure of the total from 100 % (percentage points).
+    size_convention : str, optional
+        'upper', 'lower' or 'mid': what a size column whose header does not say stands for.
+
+    Returns
+    -------
+    ndarray
+        (n,) volume fraction per bin (–).
+    """
+    return read_size_distribution(path, tolerance, size_convention).volume_fractions(radii)

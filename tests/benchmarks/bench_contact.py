@@ -150,7 +150,7 @@ def main(argv=None):
               f"- von Mises criterion, C: {solid['von_mises'].min():.3f} … "
               f"{solid['von_mises'].max():.3f} (half-space: (1/0.620)^5 = 10.9)."]
     (out / "contact.md").write_text("\n".join(lines) + "\n")
-    from powderbreak.report.figures import new_figure, save, tidy
+    from powderbreak.plotting.figures import new_figure, save, tidy
     fig, ax = new_figure(width=6.0, height=4.2)
     for order in (1, 2):
         sub = [r for r in rows if r["order"] == order]

@@ -29,7 +29,7 @@ from powderbreak.studies.timing import benchmark_arguments
 
 def _fresh_meshes():
     from powderbreak.fem import meshes
-    meshes._MESHES.clear()
+    meshes.MESHES.clear()
 
 
 def main(argv=None):

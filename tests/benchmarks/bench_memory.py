@@ -23,8 +23,9 @@ from powderbreak.studies.timing import benchmark_arguments
 
 TABLE = """
 import time
+import os
+os.environ["POWDERBREAK_SMALL_PAGES"] = {switch!r}
 from powderbreak import _memory
-_memory.ENABLED = {enabled}
 from powderbreak._threads import blas_threads
 from powderbreak.fem import correction as C
 with _memory.small_pages(), blas_threads(1):
@@ -36,8 +37,9 @@ print(time.perf_counter() - t0)
 
 SCENE = """
 import sys
+import os
+os.environ["POWDERBREAK_SMALL_PAGES"] = {switch!r}
 from powderbreak import _memory
-_memory.ENABLED = {enabled}
 from powderbreak.cli import main
 sys.exit(main(["run", "--out", {out!r}, "--cache-dir", {cache!r}, "--quiet", "--jobs", "2"]))
 """
@@ -72,10 +74,10 @@ def main(argv=None):
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeats):
             for enabled in (True, False):
-                table = float(_run(TABLE.format(enabled=enabled))[3])
+                table = float(_run(TABLE.format(switch="on" if enabled else "off"))[3])
                 rows.setdefault(("table", enabled), []).append((table, None, None))
                 out, cache = f"{tmp}/o{i}{enabled}", f"{tmp}/c{i}{enabled}"
-                wall, user, system, _ = _run(SCENE.format(enabled=enabled, out=out, cache=cache))
+                wall, user, system, _ = _run(SCENE.format(switch="on" if enabled else "off", out=out, cache=cache))
                 rows.setdefault(("scene", enabled), []).append((wall, user, system))
                 summary = json.loads(Path(out, "summary.json").read_text())
                 print(i, enabled, f"table {table:.2f} s, scene {wall:.1f} s",

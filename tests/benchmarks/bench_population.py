@@ -83,7 +83,7 @@ def main(argv=None):
     rate = -np.polyfit(np.log(bins), np.log([r["error"] for r in conv]), 1)[0]
     lines += ["", f"Observed order in the number of bins: {rate:.2f} (second order expected)."]
     (out / "population.md").write_text("\n".join(lines) + "\n")
-    from powderbreak.report.figures import new_figure, save, tidy
+    from powderbreak.plotting.figures import new_figure, save, tidy
     fig, ax = new_figure(width=5.5, height=4.0)
     ax.loglog([r["seconds"] for r in conv], [r["error"] for r in conv], "o-")
     for n, r in zip(bins, conv):

@@ -10,6 +10,7 @@ Variants interleaved A B A B in one process; medians. Writes threads.md.
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -37,7 +38,7 @@ def _population():
 
 
 def _time(fn, enabled):
-    _threads.ENABLED = enabled
+    os.environ[_threads.SWITCH] = "on" if enabled else "off"
     t0 = time.perf_counter()
     fn()
     return time.perf_counter() - t0
@@ -62,7 +63,7 @@ def main(argv=None):
                     a, b = float(np.median(on)), float(np.median(off))
                     lines.append(f"| {name} | {load} | {a:.3g} | {b:.3g} | {b / a:.2f} |")
         finally:
-            _threads.ENABLED = True
+            os.environ.pop(_threads.SWITCH, None)
     (args.out / "threads.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -300,5 +300,5 @@ def test_sweep_lists_what_output_accepts(capsys):
     assert "stress_depth.limit_t*" not in lines          # not in this scene's plan
     # every listed name is accepted by the check that runs before a sweep
     from powderbreak.scenes import load_scene
-    from powderbreak.studies.sweep import check_outputs
+    from powderbreak.scenes import check_outputs
     check_outputs(load_scene("plant_air_speed"), [x for x in lines if "*" not in x])

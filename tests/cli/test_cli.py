@@ -101,9 +101,9 @@ def test_default_scene_end_to_end(tmp_path, capsys):
         assert (out / csv).read_text().count("\n") >= 2
     assert (out / "report.md").read_text().startswith("# powderbreak report: infant_formula")
     # a second run comes from the cache, and every figure held its fixed margins
-    from powderbreak.pipeline import run_scene
+    from powderbreak.report import report_scene
     from powderbreak.scenes import load_scene
-    run = run_scene(load_scene("infant_formula"), out, progress=False)
+    run = report_scene(load_scene("infant_formula"), out, progress=False).run
     assert run.figures_relaid == {}
     s2 = json.loads((out / "summary.json").read_text())
     assert all(x["cached"] for x in s2["stages_run"])

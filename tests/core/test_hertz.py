@@ -235,3 +235,14 @@ def test_fem_method_needs_the_correction_passed_in():
     halved = float(hz.critical_energy(5e-5, 5e-5, TABLE3, method="fem",
                                       correction=lambda *args: 0.5))
     assert halved == pytest.approx(0.5 * base, rel=1e-14)
+
+
+def test_the_huber_constants_are_the_closed_form_s():
+    """The quoted three digits (Johnson §3.4) and the six-digit reference are what the
+    closed form gives at ν = 0.3: the maximum shear on the axis and its depth."""
+    from scipy.optimize import minimize_scalar
+    best = minimize_scalar(lambda z: -float(hz.huber_stress(0.0, z, 1.0, 1.0, 0.3).max_shear()),
+                           bounds=(0.2, 1.0), method="bounded", options={"xatol": 1e-10})
+    assert abs(-best.fun - hz.HUBER_MAX_SHEAR) < 1e-6
+    assert abs(-best.fun - hz.HUBER_MAX_SHEAR_QUOTED) < 5e-4
+    assert abs(best.x - hz.HUBER_MAX_SHEAR_DEPTH_QUOTED) < 5e-4

@@ -5,7 +5,7 @@ expected."""
 import numpy as np
 import pytest
 
-from powderbreak import psd
+from powderbreak import psd, psd_files
 from powderbreak.errors import ParameterError
 from powderbreak.psd_files import read_size_distribution
 
@@ -86,7 +86,7 @@ QUIRKS = {
 def test_instrument_exports_read_like_the_canonical_csv(name, tmp_path):
     text, encoding = QUIRKS[name]()
     path = _write(tmp_path, f"{name}.csv", text, encoding)
-    got = psd.read_laser_diffraction(path, RADII)
+    got = psd_files.read_laser_diffraction(path, RADII)
     # same classes as the scene: exact up to the 12 digits written
     np.testing.assert_allclose(got, Y, atol=1e-9)
     m = read_size_distribution(path)
@@ -141,7 +141,7 @@ def test_a_size_column_of_lower_bounds_by_the_stated_convention(tmp_path):
     text = "Size (µm),Volume In %\n" + "".join(f"{lo:.12g},{100 * y:.12g}\n"
                                               for lo, y in zip(EDGES_UM[:-1], Y))
     path = _write(tmp_path, "lower.csv", text)
-    np.testing.assert_allclose(psd.read_laser_diffraction(path, RADII, size_convention="lower"),
+    np.testing.assert_allclose(psd_files.read_laser_diffraction(path, RADII, size_convention="lower"),
                                Y, atol=1e-9)
     lower = read_size_distribution(path, size_convention="lower")
     upper = read_size_distribution(path)

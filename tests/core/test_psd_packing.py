@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from powderbreak import packing as pk
-from powderbreak import psd
+from powderbreak import psd, psd_files
 from powderbreak.errors import ParameterError
 
 BAD = {"decreasing": "line 3: sizes must increase", "negative": "line 3: volume_percent -5",
@@ -21,7 +21,7 @@ RADII = np.geomspace(5e-6, 5e-4, 41)
 def test_broken_csv_files_give_clear_errors(name, words):
     path = Path(__file__).parent / "psd_bad" / f"{name}.csv"
     with pytest.raises(ParameterError) as err:
-        psd.read_laser_diffraction(path, RADII)
+        psd_files.read_laser_diffraction(path, RADII)
     assert words in str(err.value) and name in str(err.value)
 
 
@@ -31,12 +31,12 @@ def test_good_csv_round_trips(tmp_path):
     lines = ["size_um,volume_percent"] + [f"{d:.10g},{100 * v / y.sum():.12g}"
                                           for d, v in zip(edges_um[1:], y)]
     (tmp_path / "ok.csv").write_text("\n".join(lines) + "\n")
-    back = psd.read_laser_diffraction(tmp_path / "ok.csv", RADII)
+    back = psd_files.read_laser_diffraction(tmp_path / "ok.csv", RADII)
     np.testing.assert_allclose(back, y / y.sum(), atol=1e-12)
     cum = np.cumsum(100 * y / y.sum())
     (tmp_path / "cum.csv").write_text("size_um,cumulative_percent\n" + "\n".join(
         f"{d:.10g},{c:.12g}" for d, c in zip(edges_um[1:], cum)) + "\n")
-    np.testing.assert_allclose(psd.read_laser_diffraction(tmp_path / "cum.csv", RADII), back, atol=1e-12)
+    np.testing.assert_allclose(psd_files.read_laser_diffraction(tmp_path / "cum.csv", RADII), back, atol=1e-12)
 
 
 def test_distributions_and_means():

@@ -27,7 +27,7 @@ def test_a_table_curve_keeps_its_meshes_in_the_caller_s_cache(tmp_path, enabled)
     """A load curve is handed its caller's run cache, so a worker that does not inherit it
     (spawn, forkserver) still stores its meshes there, or nowhere without a cache."""
     from powderbreak.fem import correction, meshes
-    meshes._MESHES.clear()
+    meshes.MESHES.clear()
     folder = tmp_path / "run"
     correction._curve(("linear", 0.311, 1.0, (3e-3,), 0.3, 1, False, (folder, enabled)))
     stored = list(folder.glob("sphere-mesh-*.pkl")) if folder.exists() else []

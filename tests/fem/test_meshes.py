@@ -111,11 +111,11 @@ def test_built_meshes_are_kept_in_the_run_s_cache_or_nowhere(tmp_path):
         mesh = meshes.sphere_section(*args, elements_per_contact=2, max_size=0.3)
     stored = list((tmp_path / "run").glob("sphere-mesh-*.pkl"))
     assert len(stored) == 1
-    meshes._MESHES.clear()                     # as a new process would start
+    meshes.MESHES.clear()                     # as a new process would start
     with using_cache(tmp_path / "run"):
         again = meshes.sphere_section(*args, elements_per_contact=2, max_size=0.3)
     assert np.array_equal(again.mesh.p, mesh.mesh.p) and again is not mesh
-    meshes._MESHES.clear()
+    meshes.MESHES.clear()
     with using_cache(tmp_path / "off", enabled=False):
         meshes.sphere_section(*args, elements_per_contact=2, max_size=0.3)
     assert not (tmp_path / "off").exists() or not list((tmp_path / "off").iterdir())
@@ -161,3 +161,26 @@ def test_trimesh_saves_through_skfem(tmp_path):
     back = MeshTri1.load(tmp_path / "section.vtk")
     np.testing.assert_allclose(back.p, mesh.p)
     assert np.array_equal(back.t, mesh.t)
+
+
+def test_the_mesh_memo_cannot_change_a_result(tmp_path):
+    """A mesh from the process memo is the mesh a fresh build gives, and a stress solved on
+    it is bit-identical whether the memo held it or was empty (a new process)."""
+    from powderbreak.cache import using_cache
+    from powderbreak.fem import meshes
+    from powderbreak.fem.hertz_loading import solve_hertz_loading
+    args, kw = ((0.0517,), 0.311), dict(elements_per_contact=2, max_size=0.3)
+    with using_cache(tmp_path, enabled=False):
+        memoised = meshes.sphere_section(*args, **kw)
+        assert meshes.sphere_section(*args, **kw) is memoised            # kept
+        fresh = meshes.build_sphere_section(*args, **kw)
+        assert np.array_equal(memoised.mesh.p, fresh.mesh.p)
+        assert np.array_equal(memoised.mesh.t, fresh.mesh.t)
+        solve = lambda: solve_hertz_loading(outer_radius=1.0, contact_radius=0.0517,
+                                            peak_pressure=1.0, young_modulus=1.0,
+                                            poisson_ratio=0.3, wall_thickness=0.311,
+                                            elements_per_contact=2, max_size=0.3)[0]
+        warm = solve().axis_stress([0.0, 0.05]).sigma_z
+        meshes.MESHES.clear()
+        cold = solve().axis_stress([0.0, 0.05]).sigma_z
+    assert np.array_equal(warm, cold)

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from powderbreak.pipeline import run_scene
+from powderbreak.report import report_scene
 from powderbreak.pipeline.cache import MAGIC, ResultCache
 from powderbreak.pipeline.runner import stage_keys
 from powderbreak.pipeline.stage import StageResult
@@ -113,7 +114,7 @@ def test_a_killed_run_leaves_the_previous_report_and_the_rerun_agrees(reference,
     # a previous report that is *not* this scene's: the kill must leave it byte-identical
     previous = parse_scene(LINE.replace('"faults"', '"previous"').replace("count = 9",
                                                                            "count = 5"))
-    run_scene(previous, out, cache_dir=tmp_path / "other-cache", progress=False)
+    report_scene(previous, out, cache_dir=tmp_path / "other-cache", progress=False)
     before = _folder(out)
     for phase, arm in _moments(out, cache):
         condition = arm()
@@ -169,7 +170,7 @@ def light_run(tmp_path_factory):
     The tests below copy the cache or compare with the run instead of each running it cold."""
     cache = tmp_path_factory.mktemp("light-cache")
     scene = parse_scene(LINE.replace("figures = true", "figures = false"))
-    return scene, cache, run_scene(scene, cache_dir=cache, progress=False, write=False)
+    return scene, cache, run_scene(scene, cache_dir=cache, progress=False)
 
 
 @pytest.mark.parametrize("kind", list(_corruptions("k")))
@@ -189,12 +190,12 @@ def test_every_damaged_cache_entry_is_a_miss_and_is_replaced(kind, tmp_path, lig
         bad = bytes(bad)
     entry.write_bytes(bad)
     assert ResultCache(tmp_path).load("psd_evolution", key, expect=StageResult) is None
-    second = run_scene(scene, cache_dir=tmp_path, progress=False, write=False)
+    second = run_scene(scene, cache_dir=tmp_path, progress=False)
     assert not second.cached["psd_evolution"] and second.cached["inlet_psd"]
     assert (second.results["bulk_density"].quantities["bulk_density_change"].value
             == first.results["bulk_density"].quantities["bulk_density_change"].value)
     assert entry.read_bytes() == good                      # replaced by a valid entry
-    third = run_scene(scene, cache_dir=tmp_path, progress=False, write=False)
+    third = run_scene(scene, cache_dir=tmp_path, progress=False)
     assert all(third.cached.values())
 
 
@@ -230,7 +231,7 @@ def test_a_cache_that_cannot_be_written_costs_time_not_results(fault, tmp_path, 
             fh.close()
             raise error
         monkeypatch.setattr(cache_module.os, "fdopen", failing_fdopen)
-    run = run_scene(scene, cache_dir=cache, progress=False, write=False)
+    run = run_scene(scene, cache_dir=cache, progress=False)
     assert not any(run.cached.values())
     for name in run.plan.order:
         assert run.results[name].quantities.keys() == reference.results[name].quantities.keys()
@@ -260,8 +261,8 @@ def test_warm_and_cold_runs_give_the_same_summary_in_one_process_and_in_two(
     import shutil
     for entry in _session_cache.glob("correction-table-*.pkl"):
         shutil.copy(entry, cache / entry.name)
-    cold = run_scene(scene, tmp_path / "cold", cache_dir=cache, progress=False)
-    warm = run_scene(scene, tmp_path / "warm", cache_dir=cache, progress=False)
+    cold = report_scene(scene, tmp_path / "cold", cache_dir=cache, progress=False).run
+    warm = report_scene(scene, tmp_path / "warm", cache_dir=cache, progress=False).run
     assert all(warm.cached.values()) and not any(cold.cached.values())
     read = lambda d: _physics(json.loads((tmp_path / d / "summary.json").read_text()))
     assert read("warm") == read("cold")

@@ -10,6 +10,7 @@ import pytest
 
 from powderbreak.errors import WriteError
 from powderbreak.pipeline import run_scene
+from powderbreak.report import report_scene
 from powderbreak.pipeline.cache import ResultCache, cache_key
 from powderbreak.scenes import parse_scene
 from powderbreak.stages import STAGES
@@ -19,10 +20,10 @@ HERTZ_ONLY = 'outputs = ["critical_energy"]\nfigures = false\n[sizes]\ncount = 5
 
 def test_cache_hits_and_bypass(tmp_path):
     scene = parse_scene(HERTZ_ONLY)
-    first = run_scene(scene, tmp_path / "r1", cache_dir=tmp_path / "c", progress=False)
-    second = run_scene(scene, tmp_path / "r2", cache_dir=tmp_path / "c", progress=False)
-    third = run_scene(scene, tmp_path / "r3", cache_dir=tmp_path / "c", progress=False,
-                      use_cache=False)
+    first = report_scene(scene, tmp_path / "r1", cache_dir=tmp_path / "c", progress=False).run
+    second = report_scene(scene, tmp_path / "r2", cache_dir=tmp_path / "c", progress=False).run
+    third = report_scene(scene, tmp_path / "r3", cache_dir=tmp_path / "c", progress=False,
+                         use_cache=False).run
     assert first.cached == {"hertz": False}
     assert second.cached == {"hertz": True} and third.cached == {"hertz": False}
     a = json.loads((tmp_path / "r1" / "summary.json").read_text())["results"]
@@ -53,14 +54,14 @@ def test_corrupt_cache_entry_is_a_miss(tmp_path):
 def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):
     scene = parse_scene(HERTZ_ONLY)
     out = tmp_path / "report"
-    run_scene(scene, out, progress=False, use_cache=False)
+    report_scene(scene, out, progress=False, use_cache=False)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def broken(ctx):
         raise RuntimeError("stage blew up")
     monkeypatch.setitem(STAGES._items, "hertz", dataclasses.replace(STAGES["hertz"], run=broken))
     with pytest.raises(RuntimeError, match="blew up"):
-        run_scene(scene, out, progress=False, use_cache=False)
+        report_scene(scene, out, progress=False, use_cache=False)
     monkeypatch.undo()
 
     import powderbreak.report.writer as writer
@@ -69,7 +70,7 @@ def test_failed_run_leaves_previous_report_intact(tmp_path, monkeypatch):
         raise OSError("disk full")
     monkeypatch.setattr(writer, "to_html", broken_html)
     with pytest.raises(WriteError, match="disk full; the previous report is unchanged"):
-        run_scene(scene, out, progress=False, use_cache=False)
+        report_scene(scene, out, progress=False, use_cache=False)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]   # no temporary folders
 
@@ -78,8 +79,9 @@ def test_hertz_only_scene_imports_no_fem_and_no_matplotlib(tmp_path):
     code = textwrap.dedent(f"""
         import sys
         from powderbreak.scenes import parse_scene
-        from powderbreak.pipeline import run_scene
-        run = run_scene(parse_scene({HERTZ_ONLY!r}), {str(tmp_path / 'out')!r}, progress=False)
+        from powderbreak.report import report_scene
+        run = report_scene(parse_scene({HERTZ_ONLY!r}), {str(tmp_path / 'out')!r},
+                           progress=False).run
         assert run.plan.order == ("hertz",), run.plan.order
         bad = [m for m in ("skfem", "meshio", "matplotlib") if m in sys.modules]
         print("IMPORTED", bad)
@@ -93,7 +95,7 @@ def test_hertz_only_scene_imports_no_fem_and_no_matplotlib(tmp_path):
 def test_stage_warnings_are_recorded_not_raised(tmp_path):
     scene = parse_scene('outputs = ["drift_velocity"]\nfigures = false\n[sizes]\nmin = 4e-4\n'
                         'max = 5e-4\ncount = 2\n[drift]\nfull_model_radii = [5e-4]\n')
-    run = run_scene(scene, tmp_path / "o", progress=False)
+    run = run_scene(scene, progress=False)
     assert any("StokesRangeWarning" in w for w in run.results["drift"].warnings)
 
 
@@ -103,10 +105,10 @@ def test_warm_run_reuses_figures_and_imports_no_matplotlib(tmp_path):
     code = textwrap.dedent(f"""
         import sys
         from powderbreak.scenes import parse_scene
-        from powderbreak.pipeline import run_scene
+        from powderbreak.report import report_scene
         jobs = int(sys.argv[1]) if sys.argv[1] != "auto" else "auto"
-        run = run_scene(parse_scene({scene!r}), {str(tmp_path / 'out')!r}, progress=False,
-                        jobs=jobs)
+        run = report_scene(parse_scene({scene!r}), {str(tmp_path / 'out')!r}, progress=False,
+                           jobs=jobs).run
         print("CACHED", all(run.cached.values()), "MPL", "matplotlib" in sys.modules)
     """)
     env = {**__import__("os").environ, "POWDERBREAK_CACHE": str(tmp_path / "c")}
@@ -124,8 +126,8 @@ def test_stages_side_by_side_give_the_same_report(tmp_path):
     """Two worker processes or one: the same results, notes, figures and files."""
     from scene_texts import light_line
     scene = parse_scene(light_line("parallel", figures=True))
-    runs = {jobs: run_scene(scene, tmp_path / f"out{jobs}", cache_dir=tmp_path / f"c{jobs}",
-                            progress=False, jobs=jobs) for jobs in (1, 2)}
+    runs = {jobs: report_scene(scene, tmp_path / f"out{jobs}", cache_dir=tmp_path / f"c{jobs}",
+                               progress=False, jobs=jobs).run for jobs in (1, 2)}
     assert runs[1].workers == 1 and runs[2].workers == 2
     assert not any(runs[2].cached.values())
     summaries = {j: json.loads((tmp_path / f"out{j}" / "summary.json").read_text()) for j in runs}
@@ -151,7 +153,7 @@ def test_a_stage_failing_in_a_worker_fails_the_run_with_its_own_error(tmp_path, 
                         dataclasses.replace(STAGES["hertz"], run=_refusing_stage))
     scene = parse_scene(light_line("failing"))
     with pytest.raises(ParameterError, match="hertz stage refused its input"):
-        run_scene(scene, tmp_path / "out", cache_dir=tmp_path / "c", progress=False, jobs=2)
+        report_scene(scene, tmp_path / "out", cache_dir=tmp_path / "c", progress=False, jobs=2)
     assert not (tmp_path / "out").exists()
 
 
@@ -159,7 +161,7 @@ def test_a_stage_failing_in_a_worker_fails_the_run_with_its_own_error(tmp_path, 
 def test_jobs_must_be_a_whole_number_or_auto(jobs):
     from powderbreak.errors import ParameterError
     with pytest.raises(ParameterError, match="jobs = .*: allowed a whole number ≥ 1 or 'auto'"):
-        run_scene(parse_scene(HERTZ_ONLY), write=False, jobs=jobs)
+        run_scene(parse_scene(HERTZ_ONLY), jobs=jobs)
 
 
 def test_a_stage_reading_an_undeclared_parameter_group_fails_loudly():
@@ -257,8 +259,8 @@ def test_a_stage_keeps_its_derived_data_in_the_run_s_cache(tmp_path, monkeypatch
     monkeypatch.setitem(STAGES._items, "hertz", dataclasses.replace(hertz, run=recording))
     from powderbreak.scenes import load_scene
     scene = load_scene("critical_energy")
-    run_scene(scene, write=False, cache_dir=tmp_path / "c", progress=False, jobs=1)
-    run_scene(scene, write=False, cache_dir=tmp_path / "d", use_cache=False, progress=False,
+    run_scene(scene, cache_dir=tmp_path / "c", progress=False, jobs=1)
+    run_scene(scene, cache_dir=tmp_path / "d", use_cache=False, progress=False,
               jobs=1)
     assert seen == [(tmp_path / "c", True), (tmp_path / "d", False)]
 

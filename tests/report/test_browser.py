@@ -84,12 +84,12 @@ def test_every_committed_report_renders_with_all_figures(name, tmp_path):
 def test_a_fresh_report_renders_with_all_figures(tmp_path):
     """A report written now by this code (a light line scene), not only the committed ones:
     every figure loads and the summary's numbers are on the page."""
-    from powderbreak.pipeline import run_scene
+    from powderbreak.report import report_scene
     from powderbreak.scenes import parse_scene
     from scene_texts import light_line
     scene = parse_scene(light_line("fresh", figures=True))
     out = tmp_path / "fresh"
-    run_scene(scene, out, progress=False)
+    report_scene(scene, out, progress=False)
     summary = json.loads((out / "summary.json").read_text())
     dom = rendered_dom(out / "report.html", tmp_path)
     total = int(re.search(r'data-images-total="(\d+)"', dom).group(1))

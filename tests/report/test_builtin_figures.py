@@ -15,8 +15,8 @@ from importlib import resources
 
 import pytest
 
-from powderbreak.pipeline import run_scene
-from powderbreak.report.figures import FigureDefectWarning
+from powderbreak.report import report_scene
+from powderbreak.plotting.figures import FigureDefectWarning
 from powderbreak.scenes import builtin_scene_names, scene_from_data
 
 _LOADING = 2.0          # the conditions.mass_loading of the agglomerates' parameter set
@@ -59,7 +59,7 @@ def test_every_figure_of_a_built_in_scene_is_drawn_whole(name, tmp_path):
     with warnings.catch_warnings():
         # the sweep figures are written by the report (figures.save): a defect warns there
         warnings.simplefilter("error", FigureDefectWarning)
-        run = run_scene(scene, out_dir=tmp_path / name, progress=False)
+        run = report_scene(scene, tmp_path / name, progress=False).run
     written = sorted(p.name for p in (tmp_path / name).glob("*.png"))
     assert written, f"{name}: no figure written"
     assert run.figure_defects == {}, run.figure_defects

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from powderbreak.pipeline import run_scene
 from powderbreak.pipeline.stage import Table
-from powderbreak.report.writer import _write_table, csv_cell
+from powderbreak.report import report_scene
+from powderbreak.report.tables import csv_cell, write_table
 from powderbreak.scenes import parse_scene
 
 
@@ -21,7 +21,7 @@ def test_csv_round_trips_every_float(tmp_path):
     values = np.concatenate([rng.normal(415.9, 1e-3, 20), [1e-300, -2.5e-17, 415.90000000000003,
                                                            np.nan]])
     path = tmp_path / "t.csv"
-    _write_table(path, Table({"rho": values, "i": np.arange(len(values))}, {"rho": "kg/m³"},
+    write_table(path, Table({"rho": values, "i": np.arange(len(values))}, {"rho": "kg/m³"},
                              "test"))
     assert path.read_bytes().startswith(b"\xef\xbb\xbf")     # the BOM Excel needs for µ, ³
     with path.open(encoding="utf-8-sig") as fh:
@@ -49,7 +49,7 @@ breakage_model = "vogel_peukert"
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("r") / "report"
-    run_scene(parse_scene(SCENE), out, progress=False)
+    report_scene(parse_scene(SCENE), out, progress=False)
     return out
 
 
@@ -143,7 +143,8 @@ def test_ctrl_c_in_the_clean_up_says_the_new_report_is_written(tmp_path, monkeyp
             (tmp / "summary.json").write_text(text)
     write("previous")
     if not with_exchange:
-        monkeypatch.setattr(writer, "exchange", lambda a, b: False)
+        from powderbreak import _files
+        monkeypatch.setattr(_files, "exchange", lambda a, b: False)
     real = writer.shutil.rmtree
 
     def interrupted(path, *a, **k):           # Ctrl-C while the set-aside folder goes
@@ -156,7 +157,7 @@ def test_ctrl_c_in_the_clean_up_says_the_new_report_is_written(tmp_path, monkeyp
     assert isinstance(info.value, InterruptedAfterWriting), repr(info.value)
     assert info.value.target == str(target)
     assert (target / "summary.json").read_text() == "new"
-    assert _interrupted(info.value) == 130
+    assert _interrupted([], info.value) == 130
 
     def before_replacing(path):                # the report's own files, then Ctrl-C
         raise KeyboardInterrupt
@@ -169,24 +170,31 @@ def test_ctrl_c_in_the_clean_up_says_the_new_report_is_written(tmp_path, monkeyp
     assert (target / "summary.json").read_text() == "new"
 
 
-def test_the_interrupt_messages(capsys, monkeypatch, tmp_path):
+def test_the_interrupt_messages(capsys, tmp_path):
     """Before any report of the command is in place, the previous one is left; after it (the
-    exception says so, or the writer's record does: a Ctrl-C while the summary prints), the
-    new one is complete."""
+    exception says so, or the command's record of its writes does: a Ctrl-C while the
+    summary prints), the new one is complete. The record is the command's own: a write
+    outside its block, or in an earlier block, is not in it."""
     from powderbreak.cli import _interrupted
     from powderbreak.errors import InterruptedAfterWriting
     from powderbreak.report import writer
-    monkeypatch.setattr(writer, "REPLACED", [])
-    assert _interrupted(KeyboardInterrupt()) == 130
-    assert "previous report is left as it was" in capsys.readouterr().err
-    assert _interrupted(InterruptedAfterWriting("reports/x")) == 130
-    err = capsys.readouterr().err
-    assert "reports/x holds the new report, complete" in err and "previous" not in err
-    with writer.atomic_directory(tmp_path / "out") as tmp:
+    with writer.atomic_directory(tmp_path / "before") as tmp:     # no command: not recorded
         (tmp / "summary.json").write_text("{}")
-    assert writer.REPLACED == [str(tmp_path / "out")]
-    assert _interrupted(KeyboardInterrupt()) == 130
-    assert f"{tmp_path / 'out'} holds the new report, complete" in capsys.readouterr().err
+    with writer.recording_writes() as earlier:
+        with writer.atomic_directory(tmp_path / "earlier") as tmp:
+            (tmp / "summary.json").write_text("{}")
+    assert earlier == [str(tmp_path / "earlier")]
+    with writer.recording_writes() as written:
+        assert _interrupted(written, KeyboardInterrupt()) == 130
+        assert "previous report is left as it was" in capsys.readouterr().err
+        assert _interrupted(written, InterruptedAfterWriting("reports/x")) == 130
+        err = capsys.readouterr().err
+        assert "reports/x holds the new report, complete" in err and "previous" not in err
+        with writer.atomic_directory(tmp_path / "out") as tmp:
+            (tmp / "summary.json").write_text("{}")
+        assert written == [str(tmp_path / "out")]
+        assert _interrupted(written, KeyboardInterrupt()) == 130
+        assert f"{tmp_path / 'out'} holds the new report, complete" in capsys.readouterr().err
 
 
 def test_a_ctrl_c_inside_the_replacement_is_raised_after_it():
@@ -196,7 +204,7 @@ def test_a_ctrl_c_inside_the_replacement_is_raised_after_it():
     import os
     import signal
     import time
-    from powderbreak.report.writer import _interrupts_deferred
+    from powderbreak._files import _interrupts_deferred
     np.ones((300, 300)) @ np.ones((300, 300))          # BLAS threads started
     inside = []
     before = signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -24,7 +24,7 @@ LINE = light_line("bulk_models", extra="[bulk_density]\n")
 def _run(tmp_path, **options):
     text = LINE + "".join(f"{k} = {str(v).lower() if isinstance(v, bool) else repr(v)}\n"
                           for k, v in options.items()).replace("'", '"')
-    run = run_scene(parse_scene(text), write=False, progress=False)
+    run = run_scene(parse_scene(text), progress=False)
     table = run.results["bulk_density"].tables["bulk_density"].columns
     return (np.asarray(table["packing_fraction"]), np.asarray(table["particle_density"]),
             np.asarray(table["bulk_density"]))

@@ -56,8 +56,8 @@ def test_wall_term_switch_and_one_answer_per_scene():
     """Switching the wall impacts off leaves only the collisions; with them on, the breakage
     per bend is the sum of both mechanisms, and the broken fraction along the line is at
     least the first bend's."""
-    on = run_scene(_scene(""), write=False, progress=False)
-    off = run_scene(_scene('wall_impacts = "off"\n'), write=False, progress=False)
+    on = run_scene(_scene(""), progress=False)
+    off = run_scene(_scene('wall_impacts = "off"\n'), progress=False)
     q_on, q_off = (r.results["fracture_rate"].quantities for r in (on, off))
     assert q_off["wall_breakage_per_bend"].value == 0.0
     assert q_on["wall_breakage_per_bend"].value > 0.0
@@ -73,7 +73,7 @@ def test_wall_term_switch_and_one_answer_per_scene():
 def test_line_without_bends_breaks_nothing():
     scene = parse_scene('outputs = ["bulk_density"]\nfigures = false\n[sizes]\ncount = 9\n'
                         '[[parameters.line.segments]]\nkind = "straight"\nlength = 20.0\n')
-    run = run_scene(scene, write=False, progress=False)
+    run = run_scene(scene, progress=False)
     assert abs(run.results["bulk_density"].quantities["bulk_density_change"].value) < 1e-9
     assert any("No bends" in n for n in run.results["fracture_rate"].notes)
 
@@ -91,7 +91,7 @@ def test_thinner_wall_changes_breakage_as_the_correction_implies():
         scene = parse_scene('outputs = ["fracture_rate"]\nfigures = false\n'
                             f'parameters.structure.wall_thickness_ratio = {t}\n'
                             + base + '[sizes]\ncount = 7\nmin = 2e-5\nmax = 3e-4\n')
-        runs[t] = run_scene(scene, write=False, progress=False)
+        runs[t] = run_scene(scene, progress=False)
     table = runs[0.4].results["corrected_energy"].outputs["corrected_energy"]
     mat = runs[0.4].scene.parameters.material
     from powderbreak import hertz as hz

@@ -24,7 +24,7 @@ def test_long_line_layout_and_its_gas():
     assert gases[0].pressure_drop > 2e4 and gases[0].air_speed[0] < 0.85 * w
     assert gases[1].pressure_drop > gases[0].pressure_drop
     assert gases[1].air_speed[0] < gases[0].air_speed[0]
-    trends = scene.raw["sweep"]["trends"]
-    assert trends["line_transport.pressure_drop"] == {
-        "parameters.conditions.air_speed": "increasing",
-        "parameters.conditions.mass_loading": "increasing"}
+    trends = scene.sweep.trends
+    assert {t for t in trends if t[0] == "line_transport.pressure_drop"} == {
+        ("line_transport.pressure_drop", "parameters.conditions.air_speed", "increasing"),
+        ("line_transport.pressure_drop", "parameters.conditions.mass_loading", "increasing")}

@@ -48,17 +48,15 @@ def test_light_scenes_import_no_finite_elements(name, tmp_path):
     the grid, and the scenes' own grids are run by tests/scenes/test_line_scenes.py."""
     for figures in (False, True):
         code = textwrap.dedent(f"""
-            import copy, sys
-            from powderbreak.scenes import load_scene, scene_from_data
-            from powderbreak.pipeline import run_scene
-            scene = load_scene({name!r})
-            # the scene's own sweep (tests/scenes/test_plant_line.py) is not what is checked
-            raw = {{k: copy.deepcopy(v) for k, v in scene.raw.items() if k != "sweep"}}
-            raw["figures"] = {figures}
-            raw.setdefault("sizes", {{}})["count"] = 9
-            scene = scene_from_data(raw, "test", default_name={name!r})
+            import sys
+            from powderbreak.scenes import load_scene, with_changes
+            from powderbreak.report import report_scene
+            # the scene's own sweep (tests/scenes/test_plant_line.py) is not what is checked:
+            # a changed scene has none
+            scene = with_changes(load_scene({name!r}), {{"figures": {figures},
+                                                        "sizes.count": 9}}, source="test")
             # one process, so that what the stages and figures import is imported here
-            run = run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, jobs=1)
+            run = report_scene(scene, {str(tmp_path / 'out')!r}, progress=False, jobs=1).run
             assert tuple(run.results) == run.plan.order, (tuple(run.results), run.plan.order)
             assert all(run.cached.values()) is {figures}, run.cached   # the second: warm
             print("IMPORTED", sorted(m for m in {HEAVY!r} if m in sys.modules))

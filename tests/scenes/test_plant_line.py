@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from powderbreak.pipeline import run_scene
-from powderbreak.scenes import load_scene
-from powderbreak.studies.sweep import build_variants, trend_checks
+from powderbreak.scenes import build_variants, load_scene
+from powderbreak.studies.sweep import trend_checks
 
 # the ends and the middle of the published 15–38 m/s: the scene's own report sweeps all five
 # air speeds at three loadings and checks the same trends there (the suite's time is tight)
@@ -19,7 +19,7 @@ AIR = [15.0, 25.0, 38.0]
 def variants():
     scene = load_scene("plant_air_speed")
     assert scene.parameters.conditions.particle_speed is None          # computed
-    runs = [run_scene(v.scene, write=False, progress=False)
+    runs = [run_scene(v.scene, progress=False)
             for v in build_variants(scene, {"parameters.conditions.air_speed": AIR})]
     return runs
 
@@ -65,12 +65,12 @@ def test_trend_checks_catch_a_reversal():
     rows = [{"variant": i, "k": k, "out": v, "error": "", "failed_checks": []}
             for i, (k, v) in enumerate(zip([1, 2, 3], [1.0, 3.0, 2.0]))]
     result = SweepResult(("k",), ("out",), rows)
-    up, ok = trend_checks(result, {"out": "increasing"})
+    up, ok = trend_checks(result, [("out", "k", "increasing")])
     assert not up.passed and up.error == pytest.approx(1 / 3) and ok.passed   # step 1 of |y| ≤ 3
-    (down, _) = trend_checks(result, {"out": "decreasing"})
+    (down, _) = trend_checks(result, [("out", "k", "decreasing")])
     assert not down.passed
     rows[2]["failed_checks"] = ["x: y"]
-    assert not trend_checks(result, {})[0].passed
+    assert not trend_checks(result, [])[0].passed
 
 
 def test_trend_checks_along_each_swept_key():
@@ -83,10 +83,11 @@ def test_trend_checks_along_each_swept_key():
     rows = [{"variant": i, "k1": a, "k2": b, "out": a - b, "error": "", "failed_checks": []}
             for i, (a, b) in enumerate((a, b) for a in (1, 2) for b in (1, 2, 3))]
     result = SweepResult(("k1", "k2"), ("out",), rows)
-    one, two, ok = trend_checks(result, {"out": {"k1": "increasing", "k2": "decreasing"}})
+    one, two, ok = trend_checks(result, [("out", "k1", "increasing"),
+                                           ("out", "k2", "decreasing")])
     assert one.passed and two.passed and ok.passed
     assert "with k2" in two.oracle
-    bad, _ = trend_checks(result, {"out": {"k2": "increasing"}})
+    bad, _ = trend_checks(result, [("out", "k2", "increasing")])
     assert not bad.passed
     with pytest.raises(SceneError, match="not a swept key"):
         parse_scene('outputs = ["bulk_density"]\n[sweep]\n'

@@ -5,35 +5,34 @@ implies. The amount is checked against an independent run: Hertz's energy (5.8) 
 the correction C of the scene's particles (the same C for every pair of one material and
 structure; the wall contact's σ_f/E* differs from the pair's by 5e-5 of itself)."""
 
-import copy
-
 import numpy as np
 import pytest
 
 from powderbreak.pipeline import run_scene
-from powderbreak.scenes import load_scene
-from powderbreak.scenes.model import scene_from_data
+from powderbreak.scenes import load_scene, with_changes
 
 WALLS = [0.05, 0.2, 0.4, None]          # None: solid
 
 
 def _scene(wall, method="fem", scale=1.0):
-    data = copy.deepcopy(load_scene("plant_regime").raw)
-    data["figures"] = False
-    data["parameters"]["structure"] = ({"kind": "solid"} if wall is None else
-                                       {"kind": "hollow", "wall_thickness_ratio": wall})
-    data["fracture_rate"].update(energy_method=method, critical_energy_scale=scale)
-    data["corrected_energy"] = {"write_vtu": False}
-    return scene_from_data(data, "plant_regime, wall sweep")
+    structure = ({"parameters.structure.kind": "solid"} if wall is None else
+                 {"parameters.structure.kind": "hollow",
+                  "parameters.structure.wall_thickness_ratio": wall})
+    return with_changes(load_scene("plant_regime"),
+                        {"figures": False, **structure, "fracture_rate.energy_method": method,
+                         "fracture_rate.critical_energy_scale": scale,
+                         "corrected_energy.write_vtu": False},
+                        drop=("parameters.structure", "corrected_energy"),
+                        source="plant_regime, wall sweep")
 
 
 @pytest.fixture(scope="module")
 def sweep():
     rows = []
     for wall in WALLS:
-        fem = run_scene(_scene(wall), write=False, progress=False)
+        fem = run_scene(_scene(wall), progress=False)
         c = fem.results["corrected_energy"].quantities["correction_pressure"].value
-        hertz = run_scene(_scene(wall, "hertz", c), write=False, progress=False)
+        hertz = run_scene(_scene(wall, "hertz", c), progress=False)
         rows.append((wall, c, fem, hertz))
     return rows
 

@@ -136,18 +136,14 @@ def test_a_size_file_is_read_from_the_scene_folder_and_its_content_keys_the_cach
     monkeypatch.chdir(elsewhere)                         # run from another folder
     cache = tmp_path / "cache"
     d50 = lambda run: run.results["inlet_psd"].quantities["inlet_d50"].value
-    first = run_scene(load_scene(study / "scene.toml"), cache_dir=cache, progress=False,
-                      write=False)
-    again = run_scene(load_scene(study / "scene.toml"), cache_dir=cache, progress=False,
-                      write=False)
+    first = run_scene(load_scene(study / "scene.toml"), cache_dir=cache, progress=False)
+    again = run_scene(load_scene(study / "scene.toml"), cache_dir=cache, progress=False)
     assert again.cached["inlet_psd"] and d50(again) == d50(first)
     (study / "psd.csv").write_text(PSD.replace("50,40\n100,30", "50,20\n100,50"),
                                    encoding="utf-8")
-    edited = run_scene(load_scene(study / "scene.toml"), cache_dir=cache, progress=False,
-                       write=False)
+    edited = run_scene(load_scene(study / "scene.toml"), cache_dir=cache, progress=False)
     assert not edited.cached["inlet_psd"] and d50(edited) > d50(first)
-    uncached = run_scene(load_scene(study / "scene.toml"), use_cache=False, progress=False,
-                         write=False)
+    uncached = run_scene(load_scene(study / "scene.toml"), use_cache=False, progress=False)
     assert d50(uncached) == d50(edited)
 
 

@@ -4,8 +4,8 @@ same table from the local pool and from a Dask LocalCluster."""
 import pytest
 
 from powderbreak.errors import SceneError
-from powderbreak.scenes import parse_scene
-from powderbreak.studies.sweep import build_variants, parse_values, run_sweep
+from powderbreak.scenes import build_variants, parse_scene, parse_values
+from powderbreak.studies.sweep import run_sweep
 from scene_texts import light_line
 
 LINE = light_line(extra='[sweep]\nvary = { "parameters.conditions.particle_speed" = [10.0, 20.0] }\n'

@@ -29,7 +29,6 @@ over trials relies on neither. Parameters are fitted in log space with bounds by
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import warnings
 from dataclasses import dataclass, field
@@ -76,27 +75,23 @@ class TrialModel:
     def __init__(self, campaign: Campaign, trial: Trial, cache_dir=None, use_cache=True):
         from ..pipeline import run_scene
         from ..pipeline.stage import StageContext
-        from ..scenes import load_scene, scene_from_data
+        from ..scenes import load_scene, with_changes
         from ..stages import fracture_rate
         self.trial = trial
         self.cache_dir = cache_dir
-        raw = copy.deepcopy(load_scene(campaign.scene).raw)
-        raw.pop("sweep", None)
-        raw.update(outputs=["fracture_rate"], figures=False, name=f"{campaign.name}-fit")
-        cond = raw.setdefault("parameters", {}).setdefault("conditions", {})
-        cond["air_speed"] = trial.air_speed
-        cond.pop("mass_loading", None)
-        cond.pop("solids_mass_flow", None)
-        if trial.mass_loading is not None:
-            cond["mass_loading"] = trial.mass_loading
-        else:
-            cond["solids_mass_flow"] = trial.solids_mass_flow
-        inlet = raw.setdefault("inlet_psd", {})
-        inlet.clear()
-        inlet.update(distribution="csv", csv_file=str(trial.inlet_file.resolve()))
-        self.scene = scene_from_data(raw, f"campaign {campaign.name}, trial {trial.name}")
-        run = run_scene(self.scene, write=False, progress=False, cache_dir=cache_dir,
-                        use_cache=use_cache)
+        flow = ({"parameters.conditions.mass_loading": trial.mass_loading}
+                if trial.mass_loading is not None
+                else {"parameters.conditions.solids_mass_flow": trial.solids_mass_flow})
+        self.scene = with_changes(
+            load_scene(campaign.scene),
+            {"outputs": ["fracture_rate"], "figures": False,
+             "parameters.conditions.air_speed": trial.air_speed, **flow,
+             "inlet_psd.distribution": "csv",
+             "inlet_psd.csv_file": str(trial.inlet_file.resolve())},
+            drop=("parameters.conditions.mass_loading", "parameters.conditions.solids_mass_flow",
+                  "inlet_psd"),
+            name=f"{campaign.name}-fit", source=f"campaign {campaign.name}, trial {trial.name}")
+        run = run_scene(self.scene, progress=False, cache_dir=cache_dir, use_cache=use_cache)
         self.warnings = [w for n in run.plan.order for w in run.results[n].warnings]
         available = {}
         for n in run.plan.order:

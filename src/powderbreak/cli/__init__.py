@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
                      epilog="examples: powderbreak run (the default scene); powderbreak scenes; "
                      "powderbreak run plant_air_speed; powderbreak COMMAND -h",
                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    from .. import __version__
+    from .._version import __version__
     parser.add_argument("--version", action="version", version=f"powderbreak {__version__}")
     parser.add_argument("--debug", action="store_true",
                         help="show the Python traceback of an error (for bug reports)")
@@ -94,18 +94,16 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
     from .._memory import small_pages
-    writer = sys.modules.get("powderbreak.report.writer")
-    if writer is not None:
-        writer.REPLACED.clear()          # what this command writes, not an earlier one
-    with _watch_interrupts() as interrupted, small_pages():
-        return _main(argv, debug, interrupted)
+    from .._files import recording_writes
+    with _watch_interrupts() as interrupted, small_pages(), recording_writes() as written:
+        return _main(argv, debug, interrupted, written)
 
 
-def _interrupted(exc=None) -> int:
-    """The interrupt's message: whether a report of this command was already in place."""
+def _interrupted(written, exc=None) -> int:
+    """The interrupt's message: whether a report of this command (``written``: the folders
+    it put in place) was already in place."""
     from ..errors import InterruptedAfterWriting
-    writer = sys.modules.get("powderbreak.report.writer")
-    written = writer.REPLACED[-1] if writer is not None and writer.REPLACED else None
+    written = written[-1] if written else None
     if isinstance(exc, InterruptedAfterWriting):
         written = exc.target
     if written is not None:
@@ -117,7 +115,7 @@ def _interrupted(exc=None) -> int:
     return 130
 
 
-def _main(argv, debug, interrupted) -> int:
+def _main(argv, debug, interrupted, written) -> int:
     try:
         parser = build_parser()
         args, extra = parser.parse_known_args(argv)
@@ -127,8 +125,7 @@ def _main(argv, debug, interrupted) -> int:
         if args.command is None:
             parser.print_help()
             return 0
-        from ..pipeline.runner import set_progress_enabled
-        set_progress_enabled(not getattr(args, "quiet", False))
+        args.started = STARTED        # the time a command reports includes its imports
         return COMMANDS[args.command].execute(args)
     except PowderbreakError as exc:
         if debug:
@@ -145,12 +142,12 @@ def _main(argv, debug, interrupted) -> int:
     except SystemExit as exc:        # --help and --version
         return int(exc.code or 0)
     except KeyboardInterrupt as exc:
-        return _interrupted(exc)
+        return _interrupted(written, exc)
     except Exception as exc:         # a failed computation: one line, the traceback on --debug
         if interrupted():
             # Ctrl-C inside a C extension's import or a callback surfaces as another error
             # (ImportError "initialization failed"): it is still the interrupt
-            return _interrupted()
+            return _interrupted(written)
         if debug:
             raise
         first = str(exc).splitlines()[0] if str(exc) else ""

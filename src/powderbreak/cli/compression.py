@@ -36,7 +36,7 @@ def execute(args) -> int:
 
     from ..calibration.compression import (comments, identify, implied_critical_energy,
                                            read_compression)
-    from ..calibration.compression_report import write_compression_report
+    from ..report.compression_report import write_compression_report
     from ..errors import ValidityWarning
     from ..parameter_sets import PARAMETER_SETS
     from ..report.writer import check_output_folder

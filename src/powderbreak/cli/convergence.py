@@ -22,14 +22,14 @@ def add_parser(sub):
 
 def execute(args) -> int:
     from ..errors import PowderbreakError
-    from ..pipeline.runner import _progress_factory
+    from ..pipeline import progress_bars
     from ..studies.convergence import STUDIES, run_convergence
     from ..report.writer import check_output_folder
     if args.repeats < 1:
         raise PowderbreakError(f"--repeats {args.repeats}: allowed 1 or more")
     check_output_folder(args.out)
     result = run_convergence(args.out, args.repeats, tuple(args.study or STUDIES),
-                             progress=_progress_factory(True))
+                             progress=progress_bars(not args.quiet))
     for name, study in result.items():
         best = min(study["rows"], key=lambda r: r["error"])
         print(f"{name}: best error {best['error']:.2e} in {best['seconds']:.3g} s ({best['knob']})")

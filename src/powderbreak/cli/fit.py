@@ -30,9 +30,9 @@ def execute(args) -> int:
 
     from ..calibration.campaign import load_campaign
     from ..calibration.fit import fit_campaign, holdout_errors
-    from ..calibration.fit_report import write_fit_report
+    from ..report.fit_report import write_fit_report
     from ..errors import PowderbreakError, ValidityWarning
-    from ..pipeline.runner import _progress_factory
+    from ..pipeline import progress_bars
     if args.bootstrap < 0 or args.jobs < 1:
         raise PowderbreakError("--bootstrap must be ≥ 0 and --jobs ≥ 1")
     from ..report.writer import check_output_folder
@@ -50,7 +50,7 @@ def execute(args) -> int:
             warnings.simplefilter("ignore", ValidityWarning)     # kept in result.warnings
             result = fit_campaign(campaign, holdout=tuple(args.holdout), bootstrap=args.bootstrap,
                                   jobs=args.jobs, executor=executor, cache_dir=args.cache_dir,
-                                  progress=_progress_factory(True))
+                                  progress=progress_bars(not args.quiet))
     finally:
         close()
     holdout = holdout_errors(result, campaign) if args.holdout else None

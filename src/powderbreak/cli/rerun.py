@@ -8,7 +8,7 @@ EXAMPLES = """\
 
 
 def add_parser(sub):
-    from .run import _jobs
+    from ._options import jobs
     p = sub.add_parser("rerun", help="compute a report again from the inputs its folder "
                        "records (summary.json)")
     p.add_argument("report", metavar="REPORT_DIR", help="a report folder written by "
@@ -17,7 +17,7 @@ def add_parser(sub):
     p.add_argument("--no-cache", action="store_true", help="recompute every stage")
     p.add_argument("--cache-dir", metavar="DIR", help="stage cache folder "
                    "(default: $POWDERBREAK_CACHE or ~/.cache/powderbreak)")
-    p.add_argument("--jobs", type=_jobs, default="auto", metavar="N",
+    p.add_argument("--jobs", type=jobs, default="auto", metavar="N",
                    help="worker processes (default auto)")
 
 
@@ -54,15 +54,13 @@ def recorded_scene(folder):
 def execute(args) -> int:
     from pathlib import Path
 
-    from ..pipeline import run_scene
+    from ..report import report_scene
     from ..report.writer import check_output_folder
     scene, summary = recorded_scene(args.report)
     out = Path(args.out) if args.out else Path(args.report)
     check_output_folder(out)
-    result = run_scene(scene, out_dir=out, use_cache=not args.no_cache,
-                       cache_dir=args.cache_dir, progress=not args.quiet, jobs=args.jobs)
-    print(f"{scene.name}: rerun of {args.report} in {result.wall_seconds:.2f} s; report in "
-          f"{result.out_dir}/report.html")
-    failed = [c for n in result.plan.order for c in result.results[n].checks if not c.passed]
-    failed += [c for c in result.sweep_checks if not c.passed]
-    return 1 if failed else 0
+    report = report_scene(scene, out, use_cache=not args.no_cache, cache_dir=args.cache_dir,
+                          progress=not args.quiet, jobs=args.jobs)
+    print(f"{scene.name}: rerun of {args.report} in {report.seconds:.2f} s; report in "
+          f"{report.out_dir}/report.html")
+    return 1 if report.failed_checks() else 0

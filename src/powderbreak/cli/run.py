@@ -15,6 +15,7 @@ EXAMPLES = """\
 
 
 def add_parser(sub):
+    from ._options import jobs
     p = sub.add_parser("run", help="run a scene (default: the built-in 'infant_formula') and "
                        "write its report")
     p.add_argument("scene", nargs="?", default=DEFAULT_SCENE,
@@ -30,52 +31,38 @@ def add_parser(sub):
     p.add_argument("--bundle", action="store_true",
                    help="also write the report folder as one zip beside it (<out>.zip), "
                         "which opens anywhere with its tables and fields")
-    p.add_argument("--jobs", type=_jobs, default="auto", metavar="N",
+    p.add_argument("--jobs", type=jobs, default="auto", metavar="N",
                    help="worker processes for the stages that do not depend on each other "
                         "(default auto: 2 on a machine with two cores or more)")
-
-
-def _jobs(text):
-    import argparse
-    if text == "auto":
-        return text
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: allowed a whole number ≥ 1 or auto")
-    return value
 
 
 def execute(args) -> int:
     from pathlib import Path
 
-    from ..pipeline import run_scene
+    from ..report import report_scene
     from ..report.writer import check_output_folder
     from ..scenes import load_scene
     scene = load_scene(args.scene)
     check_output_folder(Path(args.out) if args.out else Path("reports") / scene.name)
-    result = run_scene(scene, out_dir=args.out, use_cache=not args.no_cache,
-                       cache_dir=args.cache_dir, progress=not args.quiet, jobs=args.jobs,
-                       convergence=args.convergence)
+    report = report_scene(scene, args.out, use_cache=not args.no_cache,
+                          cache_dir=args.cache_dir, progress=not args.quiet, jobs=args.jobs,
+                          convergence=args.convergence)
     import time
-
-    from . import STARTED
-    n_cached = sum(result.cached.values())
-    sweep = f", a sweep of {len(result.sweep.rows)} variants" if result.sweep is not None else ""
+    run = report.run
+    n_cached = sum(run.cached.values())
+    sweep = (f", a sweep of {len(report.sweep.result.rows)} variants"
+             if report.sweep is not None else "")
     # the whole command, from the imports to the report written, beside the stages' own time
-    print(f"{scene.name}: {len(result.plan.order)} stages ({n_cached} from cache){sweep} in "
-          f"{time.perf_counter() - STARTED:.2f} s (stages {result.wall_seconds:.2f} s); "
-          f"report in {result.out_dir}/report.html")
+    print(f"{scene.name}: {len(run.plan.order)} stages ({n_cached} from cache){sweep} in "
+          f"{time.perf_counter() - args.started:.2f} s (stages {run.wall_seconds:.2f} s); "
+          f"report in {report.out_dir}/report.html")
     if args.bundle:
         from ..report.writer import bundle
-        print(f"  bundle: {bundle(result.out_dir)}")
-    for name in result.plan.order:
-        for w in result.results[name].warnings:
+        print(f"  bundle: {bundle(report.out_dir)}")
+    for name in run.plan.order:
+        for w in run.results[name].warnings:
             print(f"  warning [{name}]: {w}", file=sys.stderr)
-    failed = [(n, c) for n in result.plan.order for c in result.results[n].checks if not c.passed]
-    failed += [("sweep", c) for c in result.sweep_checks if not c.passed]
+    failed = report.failed_checks()
     for name, c in failed:
         print(f"  validation FAILED [{name}]: {c.oracle}: error {c.error:.3g} > "
               f"{c.tolerance:.3g}", file=sys.stderr)

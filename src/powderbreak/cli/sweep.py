@@ -34,12 +34,12 @@ def add_parser(sub):
 
 def execute(args) -> int:
     from ..errors import PowderbreakError
-    from ..pipeline.runner import _progress_factory
+    from ..pipeline import progress_bars
     from ..report.writer import atomic_directory, check_output_folder
     from ..scenes import load_scene
-    from ..studies.sweep import (build_variants, check_outputs, check_scheduler_address,
-                                 dask_executor, output_names, parse_values, plot, run_sweep,
-                                 write_table)
+    from ..report.sweep import plot_sweep, write_sweep_table
+    from ..scenes import build_variants, check_outputs, output_names, parse_values
+    from ..studies.sweep import check_scheduler_address, dask_executor, run_sweep
     scene = load_scene(args.scene)
     if args.list_outputs:
         for stage, quantities in output_names(scene).items():
@@ -48,16 +48,15 @@ def execute(args) -> int:
         print("('*' stands for the part that depends on the options, e.g. a wall thickness)",
               file=sys.stderr)
         return 0
-    sweep = scene.raw.get("sweep", {})
     vary = {}
     for item in args.vary:
         key, eq, values = item.partition("=")
         if not eq or not key or not values:
             raise PowderbreakError(f"--vary {item!r}: expected KEY=V1,V2,…")
         vary[key.strip()] = parse_values(values)
-    if not vary:
-        vary = {k: list(v) if isinstance(v, list) else [v] for k, v in sweep.get("vary", {}).items()}
-    outputs = args.output or list(sweep.get("outputs", []))
+    if not vary and scene.sweep is not None:
+        vary = scene.sweep.values()
+    outputs = args.output or list(scene.sweep.outputs if scene.sweep is not None else ())
     if not outputs:
         raise PowderbreakError("sweep: name at least one --output STAGE.QUANTITY (or "
                                "[sweep] outputs in the scene); --list-outputs lists them")
@@ -76,13 +75,13 @@ def execute(args) -> int:
         executor, close = dask_executor(args.scheduler, max(args.jobs, 2))
     try:
         result = run_sweep(scene, vary, outputs, jobs=args.jobs, executor=executor,
-                           cache_dir=args.cache_dir, progress=_progress_factory(True))
+                           cache_dir=args.cache_dir, progress=progress_bars(not args.quiet))
     finally:
         close()
     with atomic_directory(out) as tmp:
-        write_table(result, tmp / "sweep.csv")
+        write_sweep_table(result, tmp / "sweep.csv")
         if any(not r["error"] for r in result.rows):
-            plot(result, outputs[0], tmp / "sweep", scene.figure_formats)
+            plot_sweep(result, outputs[0], tmp / "sweep", scene.figure_formats)
         (tmp / "summary.json").write_text(json.dumps({
             "scene": scene.name, "vary": vary, "outputs": outputs,
             "shared_stages": result.shared_stages,

@@ -35,14 +35,9 @@ from .._validate import check_choice, check_real
 from ..errors import ParameterError, ValidityWarning
 from .contact import sphere_on_plane, two_spheres
 from .energy import CRITERIA, LoadCurve, crossing, energy_at, energy_to, load_curve
+from .table_axes import (DEFAULT_STRENGTHS, DEFAULT_WALLS, FINITE_STRENGTHS,  # noqa: F401
+                         LINEAR_LIMIT)
 
-DEFAULT_WALLS = (0.02, 0.05, 0.1, 0.2, 0.4, 1.0)       # t/a; 1.0 is the solid sphere
-DEFAULT_STRENGTHS = tuple(np.geomspace(1e-4, 1e-2, 9))  # s = σ_f/E* of the pair
-#: s = σ_f/E* above which C comes from the finite-strain curves: the linear table's top
-#: (a_c/a ≈ 0.008 at p0 = σ_f; the finite-strain and linear contacts differ by 0.1–0.15 a_c/a)
-LINEAR_LIMIT = DEFAULT_STRENGTHS[-1]
-#: the finite-strain part's grid of ``values`` (its curves cover every s from its first)
-FINITE_STRENGTHS = tuple(np.geomspace(5e-3, 0.5, 11))
 #: where a finite-strain curve ends: the plane approach z_p = 0.25 a, a quarter of the radius
 #: per contact (agglomerates fail at 5–30 % strain); a criterion not met by then is given the
 #: energy at the end of the curve (a lower bound, marked in ``bounds``)

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cache import Memo
 from ..errors import ParameterError
 from .._validate import check_choice, check_positive, check_real
 
@@ -299,13 +300,13 @@ def sphere_section(contact_radii, wall_thickness=None, section="half", *,
            None if wall_thickness is None else float(wall_thickness), section,
            float(elements_per_contact), float(growth), float(fine_zone), float(max_size),
            int(wall_elements))
-    if key not in _MESHES:
-        _MESHES[key] = _cached_build(key)
-    return _MESHES[key]
+    return MESHES.get(key, lambda: _cached_build(key))
 
 
-#: meshes built in this process, by their arguments (a mesh is never modified once built)
-_MESHES: dict = {}
+#: meshes built in this process, by every argument of the build (a mesh is never modified
+#: once built, and the build is deterministic): a bounded memo that saves the disk read, not
+#: a result of its own
+MESHES = Memo(maxsize=64)
 
 
 def _cached_build(key):

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..cache import (MAGIC, ResultCache, code_fingerprint, default_cache_dir,  # noqa: F401
                      file_digest)
 

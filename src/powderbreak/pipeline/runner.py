@@ -1,4 +1,6 @@
-"""Run a scene: plan, then run (or load from the cache) each planned stage, then report."""
+"""Run a scene: plan, then run (or load from the cache) each planned stage, with its figures
+when asked. A pure scene → results function: nothing is written here (the report is
+:func:`powderbreak.report.report_scene`, a client of these results)."""
 
 from __future__ import annotations
 
@@ -20,41 +22,31 @@ from .stage import StageContext, StageResult, parameters_for
 
 @dataclass
 class RunResult:
-    """What a run produced: the plan, each stage's result, seconds and cache hits, the folder
-    the report went to (``None`` when nothing was written), and the figures whose fixed
-    margins cut something off, so that they were laid out again (``figures_relaid``), and
-    those whose final drawing still has overlapping or cut-off text or cut markers
-    (``figure_defects``; none in a good figure)."""
+    """What a run produced: the plan, each stage's result, seconds and cache hits, each
+    stage's rendered figures (``figures``: stage → :class:`RenderedFigure` list; none unless
+    asked for), the figures whose fixed margins cut something off, so that they were laid
+    out again (``figures_relaid``), and those whose final drawing still has overlapping or
+    cut-off text or cut markers (``figure_defects``; none in a good figure)."""
 
     scene: object
     plan: Plan
     results: dict[str, StageResult] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
     cached: dict[str, bool] = field(default_factory=dict)
+    figures: dict = field(default_factory=dict)          # stage -> [RenderedFigure]
     figure_seconds: float = 0.0
-    out_dir: Path | None = None
-    sweep: object = None             # the scene's [sweep], run for its report
-    sweep_checks: list = field(default_factory=list)
-    sweep_seconds: float = 0.0
     wall_seconds: float = 0.0       # the whole run, stages side by side counted once
     workers: int = 1                # processes the stages ran on
     figures_relaid: dict = field(default_factory=dict)   # figure name -> what cut it off
     figure_defects: dict = field(default_factory=dict)   # figure name -> what is still wrong
 
 
-_PROGRESS = {"enabled": True}
-
-
-def set_progress_enabled(enabled: bool) -> None:
-    """The command line's ``--quiet``: no progress bar anywhere in this process."""
-    _PROGRESS["enabled"] = bool(enabled)
-
-
-def _progress_factory(enabled: bool):
-    """Progress bars (tqdm) on a terminal; none when asked, or when stderr is not a terminal
-    (a log or a pipe gets no carriage returns and cursor codes)."""
+def progress_bars(enabled: bool):
+    """Progress bars (tqdm) on a terminal: a function wrapping an iterable; none when not
+    ``enabled`` (the command line's ``--quiet``), or when stderr is not a terminal (a log or a
+    pipe gets no carriage returns and cursor codes)."""
     import sys
-    if not (enabled and _PROGRESS["enabled"] and sys.stderr.isatty()):
+    if not (enabled and sys.stderr.isatty()):
         return lambda it, **kw: it
     from tqdm.auto import tqdm
 
@@ -88,57 +80,44 @@ def _run_stage(stage, ctx: StageContext) -> StageResult:
     return result
 
 
-def run_scene(scene, out_dir: str | Path | None = None, *, use_cache: bool = True,
-              cache_dir: str | Path | None = None, progress: bool = True,
-              write: bool = True, jobs="auto", convergence=None) -> RunResult:
-    """Run ``scene`` and, when ``write``, write its report to ``out_dir``
-    (default ``reports/<scene name>``) atomically.
+def run_scene(scene, *, use_cache: bool = True, cache_dir: str | Path | None = None,
+              progress: bool = True, jobs="auto", figures=None) -> RunResult:
+    """Run ``scene``: its planned stages, from the cache where they are there, and with
+    ``figures`` (formats such as ``("png", "svg")``) each stage's figures rendered; writes
+    nothing (see :func:`powderbreak.report.report_scene` for the report).
 
     Stage results are cached under ``cache_dir`` (see
     :func:`~powderbreak.cache.default_cache_dir`) unless ``use_cache`` is false. Stages that
     do not depend on each other run at once on ``jobs`` worker processes, each with its
     figures ("auto": two on a machine with two or more cores, one inside a worker process of
-    a sweep or a fit, which already runs variants side by side); the results, the report and
-    the cache do not depend on ``jobs``. ``convergence`` is the folder of a convergence study
-    (``powderbreak convergence --out``) that the report quotes for the stages that ran.
+    a sweep or a fit, which already runs variants side by side); the results and the cache
+    do not depend on ``jobs``. ``progress``: a progress bar on a terminal.
     numpy's huge-page advice is off while it runs (:mod:`powderbreak._memory`).
     """
     from .._memory import small_pages
     with small_pages():
-        return _run_scene(scene, out_dir, use_cache, cache_dir, progress, write, jobs,
-                          convergence)
+        return _run_scene(scene, use_cache, cache_dir, progress, jobs,
+                          tuple(figures) if figures else None)
 
 
-def _run_scene(scene, out_dir, use_cache, cache_dir, progress, write, jobs, convergence):
+def _run_scene(scene, use_cache, cache_dir, progress, jobs, formats):
     start = time.perf_counter()
-    study = (None, None)
-    if write and convergence is not None:
-        from ..report.writer import read_convergence
-        study = read_convergence(convergence)         # before anything runs
     plan = plan_scene(scene)
-    bar = _progress_factory(progress)
+    bar = progress_bars(progress)
     keys = stage_keys(scene)
     workers = stage_workers(jobs)
     run = RunResult(scene=scene, plan=plan, workers=workers)
-    formats = scene.figure_formats if (write and scene.figures) else None
     tasks = _StageTasks(scene, plan, keys, cache_dir, use_cache, formats, workers)
-    figures = {}
     for name, outcome in bar(tasks.run(bar), total=len(plan.order),
                              desc=f"{scene.name}", unit="stage", leave=True):
-        run.results[name], figures[name] = outcome.result, outcome.figures
+        run.results[name], run.figures[name] = outcome.result, outcome.figures
         run.cached[name], run.seconds[name] = outcome.cached, outcome.seconds
         run.figure_seconds += outcome.figure_seconds
         run.figures_relaid.update({f.name: f.relaid for f in outcome.figures if f.relaid})
         run.figure_defects.update({f.name: f.defects for f in outcome.figures if f.defects})
     run.results = {name: run.results[name] for name in plan.order}
-    if write and scene.raw.get("sweep", {}).get("vary"):
-        _run_scene_sweep(run, cache_dir, use_cache, bar)
+    run.figures = {name: run.figures[name] for name in plan.order}
     run.wall_seconds = time.perf_counter() - start
-    if write:
-        from ..report import write_report
-        target = Path(out_dir) if out_dir is not None else Path("reports") / scene.name
-        ordered = [(name, fig) for name in plan.order for fig in figures[name]]
-        run.out_dir = write_report(run, target, ordered, study)
     return run
 
 
@@ -294,7 +273,7 @@ def _figure_task(stage, result, ctx, key, formats, compute=True):
     if figures is None:
         if not compute:
             return None
-        from ..report.figures import render
+        from ..plotting.figures import render
         figures = []
         with using_cache(ctx.cache_dir, enabled=ctx.use_cache):    # a figure's meshes, too
             specs = stage.figures(result, ctx)
@@ -307,22 +286,11 @@ def _figure_task(stage, result, ctx, key, formats, compute=True):
     return figures, time.perf_counter() - t0
 
 
-def _run_scene_sweep(run, cache_dir, use_cache, bar):
-    """The scene's own [sweep] (vary, outputs, trends) for its report, with the trend checks."""
-    from ..studies.sweep import run_sweep, trend_checks
-    spec = run.scene.raw["sweep"]
-    t0 = time.perf_counter()
-    run.sweep = run_sweep(run.scene, spec["vary"], spec.get("outputs", []), cache_dir=cache_dir,
-                          use_cache=use_cache, progress=bar)
-    run.sweep_checks = trend_checks(run.sweep, spec.get("trends", {}))
-    run.sweep_seconds = time.perf_counter() - t0
-
-
 @dataclass(frozen=True)
 class RenderedFigure:
     """A stage figure rendered in each requested format (``"png"``, ``"svg"``, ``"pdf"`` →
     bytes), with its file stem and caption, and ``relaid``: the layout problems that made
-    :func:`~powderbreak.report.figures.render` lay it out again (none: its margins held)."""
+    :func:`~powderbreak.plotting.figures.render` lay it out again (none: its margins held)."""
 
     name: str
     caption: str

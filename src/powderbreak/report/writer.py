@@ -8,7 +8,6 @@ half-written files.
 from __future__ import annotations
 
 import contextlib
-import csv
 import datetime as _dt
 import json
 import math
@@ -21,11 +20,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
-from .._files import exchange, pid_alive
-from ..errors import InterruptedAfterWriting, ParameterError
+from .._version import __version__
+# the atomic folder, for this writer and the commands that check their folder first
+from .._files import (REPORT_MARKS, _umask, atomic_directory, check_output_folder,  # noqa: F401
+                      recording_writes)
+from ..errors import ParameterError
 from ..parameters import flatten
 from ..units import unit_of
+from ..scenes import scene_data
+from .sweep import plot_sweep, sweep_units, write_sweep_table
+from .tables import write_table
 from .document import (Bullets, Contents, FigureBlock, Heading, Links, Paragraph, TableBlock,
                        to_html, to_markdown)
 
@@ -75,171 +79,6 @@ def versions() -> dict:
     return out
 
 
-#: the file that marks a folder as a powderbreak report (a run replaces only such folders)
-#: a folder holding one of these was written by powderbreak and may be replaced by a run;
-#: every output folder gets the first (reports also have the second)
-REPORT_MARKS = (".powderbreak", "summary.json")
-
-
-def check_output_folder(target) -> Path:
-    """Refuse an output folder that cannot or must not be replaced: a file in the way, an
-    existing folder that is not a powderbreak report (replacing it would delete the user's
-    files), or a place with no write permission. Raises :class:`OutputError`."""
-    from ..errors import OutputError
-    target = Path(target)
-    if target.exists() and not target.is_dir():
-        raise OutputError(f"output {str(target)!r} is a file, not a folder; give a folder name "
-                          "(nothing was written)")
-    if target.is_dir() and any(target.iterdir()) and \
-            not any((target / m).is_file() for m in REPORT_MARKS):
-        raise OutputError(f"output folder {str(target)!r} exists and is not a powderbreak report "
-                          f"(no {' or '.join(REPORT_MARKS)}); a run replaces its output folder, "
-                          "so give a new "
-                          "one or a previous report's")
-    parent = target.parent
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise OutputError(f"output {str(target)!r}: {str(probe)!r} is a file, not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise OutputError(f"output {str(target)!r}: no permission to write in {str(probe)!r}")
-    try:        # the real test (a read-only file system, /proc, root's access() says yes)
-        shutil.rmtree(tempfile.mkdtemp(prefix=".powderbreak-probe-", dir=probe))
-    except OSError as exc:
-        raise OutputError(f"output {str(target)!r}: cannot write in {str(probe)!r}: "
-                          f"{exc.strerror or exc}") from None
-    return target
-
-
-def _clean_stale(target: Path) -> None:
-    """Temporary siblings of ``target`` left by a run that was killed (their names carry the
-    process id): removed; a previous report set aside by a killed run is put back."""
-    import re
-    pattern = re.compile(rf"^\.{re.escape(target.name)}\.(tmp|old)-(\d+)-")
-    try:
-        siblings = list(target.parent.iterdir())
-    except OSError:
-        return
-    for p in siblings:
-        m = pattern.match(p.name)
-        if not m or pid_alive(int(m.group(2))):
-            continue
-        if m.group(1) == "old" and (p / "previous").is_dir() and not target.exists():
-            with contextlib.suppress(OSError):
-                os.replace(p / "previous", target)
-        shutil.rmtree(p, ignore_errors=True)
-
-
-#: the report folders this process has replaced, in order: what an interrupted command tells
-#: its user (the command line clears it as each command starts)
-REPLACED: list = []
-
-
-def _umask() -> int:
-    """The process's umask (read by setting it, and put back at once)."""
-    mask = os.umask(0o077)
-    os.umask(mask)
-    return mask
-
-
-@contextlib.contextmanager
-def atomic_directory(target: Path):
-    """Yield a temporary folder that replaces ``target`` only if the block succeeds; on any
-    failure the previous folder is left as it was and no temporary folder remains.
-
-    The replacement is one atomic exchange where the system has it (Linux), so even a
-    process killed at any moment leaves either the previous folder or the new one; leftovers
-    of killed runs are cleaned by the next."""
-    from ..errors import OutputError, WriteError
-    target = check_output_folder(target)
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        _clean_stale(target)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-{os.getpid()}-",
-                                    dir=target.parent))
-        # mkdtemp makes it private (0700); the report is a folder like any other, as the
-        # umask allows (the files in it are created under the umask already)
-        os.chmod(tmp, 0o777 & ~_umask())
-    except OSError as exc:
-        raise OutputError(f"cannot write the output {str(target)!r}: {exc.strerror or exc}") from None
-    try:
-        (tmp / REPORT_MARKS[0]).write_text(f"written by powderbreak {__version__}\n",
-                                           encoding="utf-8")
-        yield tmp
-    except OSError as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise WriteError(f"writing the report {str(target)!r} failed: {exc.strerror or exc}; "
-                         "the previous report is unchanged") from None
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    old = None
-    written = False
-    try:
-        with _interrupts_deferred():       # the replacement and its record are one step
-            written = target.is_dir() and exchange(tmp, target)
-            if written:
-                REPLACED.append(str(target))
-        if written:
-            shutil.rmtree(tmp, ignore_errors=True)          # now holds the previous report
-            return
-        if target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-{os.getpid()}-",
-                                        dir=target.parent))
-        with _interrupts_deferred():       # both renames: never a moment without a report
-            if old is not None:
-                os.replace(target, old / "previous")
-            os.replace(tmp, target)
-            written = True
-            REPLACED.append(str(target))
-    except KeyboardInterrupt:
-        if written:       # in the clean-up: the new report is complete, and the message says so
-            raise InterruptedAfterWriting(target) from None
-        shutil.rmtree(tmp, ignore_errors=True)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)          # still empty: nothing was moved
-        raise
-    except OSError as exc:
-        if old is not None and (old / "previous").exists() and not target.exists():
-            os.replace(old / "previous", target)          # put the previous report back
-        shutil.rmtree(tmp, ignore_errors=True)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-        raise WriteError(f"cannot write the output {str(target)!r}: {exc.strerror or exc}; "
-                         "the previous report is unchanged") from None
-    if old is not None:
-        try:
-            shutil.rmtree(old, ignore_errors=True)
-        except KeyboardInterrupt:
-            raise InterruptedAfterWriting(target) from None
-
-
-@contextlib.contextmanager
-def _interrupts_deferred():
-    """SIGINT held back for the block and delivered after it, so that a Ctrl-C cannot fall
-    between replacing the report and recording that it was replaced. In the main thread,
-    Python's handler is swapped for one that only records the signal; a signal mask would not
-    do, since numpy's BLAS threads take the process-wide signal and Python then raises it in
-    the main thread at its next chance, inside the block."""
-    import signal
-    import threading
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        if caught:
-            if callable(previous):
-                previous(signal.SIGINT, None)
-            elif previous == signal.SIG_DFL:
-                signal.raise_signal(signal.SIGINT)
-
-
 def _jsonable(value):
     """A value for summary.json: a number that does not exist (nan, inf: a criterion never
     reached, a tolerance without bound) is null, which every JSON reader takes."""
@@ -267,7 +106,7 @@ def check_finite(run) -> None:
                                       "its range (run with --debug, or report this)")
 
 
-def summary(run, figure_files, table_files) -> dict:
+def summary(run, figure_files, table_files, sweep=None) -> dict:
     import sys
     scene = run.scene
     return {
@@ -290,12 +129,12 @@ def summary(run, figure_files, table_files) -> dict:
         "checks": [{"stage": n, "oracle": c.oracle, "error": _jsonable(c.error),
                     "tolerance": _jsonable(c.tolerance), "rate": _jsonable(c.rate),
                     "passed": c.passed}
-                   for n, c in _all_checks(run)],
-        "sweep": None if run.sweep is None else {
-            "keys": list(run.sweep.keys), "outputs": list(run.sweep.outputs),
-            "seconds": run.sweep_seconds,
+                   for n, c in _all_checks(run, sweep)],
+        "sweep": None if sweep is None else {
+            "keys": list(sweep.result.keys), "outputs": list(sweep.result.outputs),
+            "seconds": sweep.seconds,
             "rows": [{k: _jsonable(v) for k, v in r.items() if k != "traceback"}
-                     for r in run.sweep.rows]},
+                     for r in sweep.result.rows]},
         "notes": {n: run.results[n].notes for n in run.plan.order},
         "answers": {q: a for n in run.plan.order for q, a in run.results[n].answers.items()},
         "warnings": {n: run.results[n].warnings for n in run.plan.order},
@@ -323,7 +162,7 @@ def option_rows(scene, stages) -> list[tuple[str, object, str, str]]:
     from ..stages import STAGES
     rows = []
     for name in stages:
-        given = scene.raw.get(name, {})
+        given = scene.set_options.get(name, ())
         for f in STAGES[name].option_fields():
             key = f"{name}.{f.name}"
             value = getattr(scene.options[name], f.name)
@@ -363,7 +202,7 @@ def inputs(run) -> dict:
         "sizes": {"minimum": scene.sizes.minimum, "maximum": scene.sizes.maximum,
                   "count": scene.sizes.count, "unit": "m", "grid": "geometric",
                   "radii": _plain(scene.sizes.radii().tolist())},
-        "scene": _plain(scene.raw),
+        "scene": _plain(scene_data(scene)),
         "scene_file": "scene.toml" if scene.text else None,
     }
 
@@ -384,32 +223,31 @@ def _commit():
     return out.stdout.strip() + ("+modified" if dirty else "")
 
 
-def _all_checks(run):
+def _all_checks(run, sweep=None):
     """(stage, check) of every stage that ran, then the sweep's trend checks."""
     return ([(n, c) for n in run.plan.order for c in run.results[n].checks]
-            + [("sweep", c) for c in run.sweep_checks])
+            + [("sweep", c) for c in (sweep.checks if sweep is not None else ())])
 
 
-def _sweep_blocks(run, files):
+def _sweep_blocks(sweep, files):
     """The scene's sweep: one row per variant, a figure per output, the trend checks."""
-    sw = run.sweep
-    if sw is None:
+    if sweep is None:
         return []
-    units = {o: next((r.get(f"{o} unit") for r in sw.rows if f"{o} unit" in r), "")
-             for o in sw.outputs}
+    sw = sweep.result
+    units = sweep_units(sw)
     header = (*sw.keys, *(f"{o} ({units[o]})" if units[o] else o for o in sw.outputs), "status")
     rows = tuple((*(fmt(r[k]) for k in sw.keys), *(fmt(r.get(o, "")) for o in sw.outputs),
                   r["error"] or ("checks failed: " + "; ".join(r["failed_checks"])
                                  if r["failed_checks"] else "ok")) for r in sw.rows)
     blocks = [Heading(2, "Sweep"),
               Paragraph(f"{len(sw.rows)} variants of this scene over {', '.join(sw.keys)} "
-                        f"({fmt(run.sweep_seconds)} s; stages shared by several variants computed "
+                        f"({fmt(sweep.seconds)} s; stages shared by several variants computed "
                         f"once: {', '.join(sw.shared_stages) or 'none'})."),
               TableBlock(header, rows),
               Links((("sweep.csv", "the sweep table (CSV, full precision)"),))]
     blocks += [FigureBlock(f[0], f"{o} against {sw.keys[0]}, one line per combination of "
                            "the other swept keys.", tuple(f[1:])) for o, f in files]
-    checks = run.sweep_checks
+    checks = sweep.checks
     if checks:
         blocks.append(Bullets(tuple(f"{c.oracle}: {'pass' if c.passed else 'FAIL'} (error "
                                     f"{fmt(c.error)})" for c in checks)))
@@ -452,7 +290,7 @@ def _convergence_blocks(run, convergence):
 
 
 def _document(run, figures_by_stage, table_files, convergence=(None, None),
-              sweep_files=()) -> list:
+              sweep=None, sweep_files=()) -> list:
     from ..stages import STAGES
     scene = run.scene
     params = scene.parameters
@@ -511,9 +349,9 @@ def _document(run, figures_by_stage, table_files, convergence=(None, None),
                   if f.endswith(".vtu")]
         if links:
             blocks.append(Links(tuple(links)))
-    blocks += _sweep_blocks(run, sweep_files)
+    blocks += _sweep_blocks(sweep, sweep_files)
     blocks += _convergence_blocks(run, convergence)
-    checks = _all_checks(run)
+    checks = _all_checks(run, sweep)
     if checks:
         blocks += [Heading(2, "Validation"),
                    TableBlock(("stage", "oracle", "error", "tolerance", "rate", "status"),
@@ -533,44 +371,19 @@ def _document(run, figures_by_stage, table_files, convergence=(None, None),
     return blocks
 
 
-def csv_cell(x):
-    """A table value as CSV text at full precision (``repr`` round-trips a float); a missing
-    value (nan) as an empty cell, which spreadsheets and ``pandas.read_csv`` read as missing."""
-    if isinstance(x, (bool, np.bool_)):
-        return str(bool(x))
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        return "" if math.isnan(x) else repr(x)
-    if isinstance(x, np.integer):
-        return str(int(x))
-    return x
+def write_report(run, target: Path, convergence=(None, None), sweep=None) -> Path:
+    """Write summary.json, report.md, report.html, figures and tables of ``run`` (a
+    :class:`~powderbreak.pipeline.RunResult`) to ``target``, atomically.
 
-
-#: CSV tables are UTF-8 with a byte-order mark: Excel then reads the µ and ³ of the headers
-#: (without it, it takes the file for the local 8-bit code page); pandas, R and Python's csv
-#: module with encoding "utf-8-sig" read it as plain UTF-8
-CSV_ENCODING = "utf-8-sig"
-
-
-def _write_table(path: Path, table) -> None:
-    names = list(table.columns)
-    with open(path, "w", newline="", encoding=CSV_ENCODING) as fh:
-        w = csv.writer(fh)
-        w.writerow([f"{n} ({table.units.get(n)})" if table.units.get(n) else n for n in names])
-        for row in zip(*(table.columns[n] for n in names)):
-            w.writerow([csv_cell(x) for x in row])
-
-
-def write_report(run, target: Path, figures, convergence=(None, None)) -> Path:
-    """Write summary.json, report.md, report.html, figures and tables to ``target``.
-
-    ``figures`` is a list of (stage name, RenderedFigure), written in each of its formats;
-    report.html embeds the PNG figures, so it is complete on its own. ``convergence`` is a
-    study read by :func:`read_convergence` (or none), quoted for the stages that ran.
+    The run's rendered figures are written in each of their formats; report.html embeds the
+    PNG figures, so it is complete on its own. ``convergence`` is a study read by
+    :func:`read_convergence` (or none), quoted for the stages that ran; ``sweep`` the scene's
+    own sweep (a :class:`~powderbreak.studies.sweep.SceneSweep`), or none.
     """
     target = Path(target)
     check_finite(run)
     formats = run.scene.figure_formats
+    figures = [(name, fig) for name in run.plan.order for fig in run.figures.get(name, ())]
     with atomic_directory(target) as tmp:
         figures_by_stage, figure_files = {}, []
         for stage, fig in figures:
@@ -590,16 +403,15 @@ def write_report(run, target: Path, figures, convergence=(None, None)) -> Path:
         for name in run.plan.order:
             for tname, table in run.results[name].tables.items():
                 fname = f"{name}_{tname}.csv"
-                _write_table(tmp / fname, table)
+                write_table(tmp / fname, table)
                 table_files[f"{name}.{tname}"] = fname
         sweep_files = []
-        if run.sweep is not None:
-            from ..studies.sweep import plot, write_table
-            write_table(run.sweep, tmp / "sweep.csv")
-            if run.scene.figures and any(not r["error"] for r in run.sweep.rows):
-                for i, out in enumerate(run.sweep.outputs):
-                    names = [p.name for p in plot(run.sweep, out, tmp / f"sweep_{i + 1}",
-                                                  formats)]
+        if sweep is not None:
+            write_sweep_table(sweep.result, tmp / "sweep.csv")
+            if run.scene.figures and any(not r["error"] for r in sweep.result.rows):
+                for i, out in enumerate(sweep.result.outputs):
+                    names = [p.name for p in plot_sweep(sweep.result, out,
+                                                        tmp / f"sweep_{i + 1}", formats)]
                     sweep_files.append((out, names))
                     figure_files += names
             table_files["sweep"] = "sweep.csv"
@@ -611,9 +423,10 @@ def write_report(run, target: Path, figures, convergence=(None, None)) -> Path:
         if run.scene.text:
             (tmp / "scene.toml").write_text(run.scene.text, encoding="utf-8")
         (tmp / "summary.json").write_text(
-            json.dumps(summary(run, figure_files, table_files), indent=2, ensure_ascii=False)
+            json.dumps(summary(run, figure_files, table_files, sweep), indent=2,
+                       ensure_ascii=False)
             + "\n", encoding="utf-8")
-        blocks = _document(run, figures_by_stage, table_files, convergence, sweep_files)
+        blocks = _document(run, figures_by_stage, table_files, convergence, sweep, sweep_files)
         (tmp / "report.md").write_text(to_markdown(blocks), encoding="utf-8")
         (tmp / "report.html").write_text(to_html(blocks, f"powderbreak: {run.scene.name}",
                                                  embed_from=tmp), encoding="utf-8")
@@ -657,7 +470,7 @@ def write_document(target, title, blocks, summary: dict, files: dict | None = No
         for name, content in (files or {}).items():
             (tmp / name).write_bytes(content)
         for name, table in (tables or {}).items():
-            _write_table(tmp / name, table)
+            write_table(tmp / name, table)
         summary = dict(summary, versions=versions(),
                        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, ensure_ascii=False,

@@ -80,7 +80,9 @@ class Scene:
     options: dict = field(hash=False)   # stage name -> options dataclass (all stages)
     overrides: dict = field(default_factory=dict, hash=False)   # as written, for the record
     source: str = "<string>"
-    raw: dict = field(default_factory=dict, hash=False, compare=False)   # the parsed TOML
+    #: the parsed TOML, files resolved: for this package only (variants, the record of a
+    #: report: :func:`scene_data`); everything else reads the typed fields
+    parsed: dict = field(default_factory=dict, hash=False, compare=False, repr=False)
     figure_formats: tuple[str, ...] = ("png",)   # PNG always, SVG/PDF beside it on request
     #: the stage registry the scene was checked against, and that plans and runs it
     stages: Any = field(default=None, hash=False, compare=False, repr=False)
@@ -89,6 +91,29 @@ class Scene:
     sources: dict = field(default_factory=dict, hash=False, compare=False)
     #: the scene file as written (empty for a scene built from data), copied beside a report
     text: str = field(default="", hash=False, compare=False, repr=False)
+    #: the scene's own [sweep], run beside it for its report (``None``: none)
+    sweep: SweepSpec | None = field(default=None, hash=False, compare=False)
+    #: stage → the names of the options the scene sets itself (the rest are defaults)
+    set_options: dict = field(default_factory=dict, hash=False, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A scene's [sweep]: the dotted keys varied over their values (the product grid gives
+    the variants), the outputs gathered ('<stage>.<quantity>'), and the trends checked
+    ((output, swept key, "increasing" | "decreasing"))."""
+
+    vary: tuple[tuple[str, tuple], ...]
+    outputs: tuple[str, ...]
+    trends: tuple[tuple[str, str, str], ...] = ()
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(k for k, _ in self.vary)
+
+    def values(self) -> dict:
+        """key → its values (a new dict)."""
+        return {k: list(v) for k, v in self.vary}
 
 
 def _stages():
@@ -173,7 +198,7 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
     sources = _sources(_typed(data.get("sources", {}), dict, "sources"), params, stages)
     params = _sourced(params, overrides, sources, source)
     options = {s: _resolve_files(o, s, base_dir, data) for s, o in options.items()}
-    _sweep(_typed(data.get("sweep", {}), dict, "sweep"))
+    sweep = _sweep(_typed(data.get("sweep", {}), dict, "sweep"))
     _fits_the_pipe(params, options)
     from ..pipeline.plan import plan_outputs
     radii = sizes.radii()
@@ -183,15 +208,131 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
             stages[stage].validate(options[stage], params, radii)
     scene = Scene(name=name, description=description, parameters=params, outputs=outputs,
                   figures=figures, sizes=sizes, options=options, overrides=overrides,
-                  source=source, raw=data, figure_formats=figure_formats, stages=stages,
-                  sources=sources, text=text)
-    sweep = data.get("sweep", {})
-    if sweep.get("vary"):
+                  source=source, parsed=data, figure_formats=figure_formats, stages=stages,
+                  sources=sources, text=text, sweep=sweep,
+                  set_options={s: tuple(data.get(s, {})) for s in stages})
+    if sweep is not None:
         # the scene's own sweep: every variant a valid scene, every output one its plan reports
-        from ..studies.sweep import build_variants, check_outputs
-        check_outputs(order, sweep.get("outputs", []))
-        build_variants(scene, sweep["vary"])
+        check_outputs(order, sweep.outputs)
+        build_variants(scene, sweep.values())
     return scene
+
+
+# --- variants ------------------------------------------------------------------------------
+
+def scene_data(scene: Scene) -> dict:
+    """The scene as data (the parsed TOML, its files at absolute paths; a copy): what a
+    report records and ``powderbreak rerun`` rebuilds the scene from."""
+    return copy.deepcopy(scene.parsed)
+
+
+def _assign(data: dict, key: str, value):
+    parts = key.split(".")
+    node = data
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+        if not isinstance(node, dict):
+            raise SceneError(f"sweep key {key!r}: {part!r} is not a table")
+    node[parts[-1]] = value
+
+
+def with_changes(scene: Scene, changes: dict, *, name: str | None = None,
+                 source: str | None = None, drop=()) -> Scene:
+    """A new scene: ``scene`` with dotted keys set (``{"parameters.conditions.air_speed":
+    25.0, "outputs": ["fracture_rate"]}``), the dotted keys in ``drop`` removed, without its
+    [sweep] (a variant is a plain scene), validated as a scene file is."""
+    data = scene_data(scene)
+    data.pop("sweep", None)
+    for key in drop:
+        *path, last = key.split(".")
+        node = data
+        for part in path:
+            node = node.get(part, {}) if isinstance(node, dict) else {}
+        if isinstance(node, dict):
+            node.pop(last, None)
+    for key, value in changes.items():
+        _assign(data, key, value)
+    data["name"] = name or scene.name
+    return scene_from_data(data, source or scene.source)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One point of a sweep's grid: its index, the values it assigns, and its scene."""
+
+    index: int
+    assignments: dict
+    scene: Scene
+
+
+def build_variants(scene: Scene, vary: dict) -> list[Variant]:
+    """The product grid of ``vary`` (key → values) over ``scene``, every variant validated;
+    an unknown key or a bad value raises :class:`SceneError` naming the variant."""
+    import itertools
+    if not vary:
+        raise SceneError("sweep: give at least one key to vary")
+    keys = list(vary)
+    variants = []
+    for i, combo in enumerate(itertools.product(*(vary[k] for k in keys))):
+        assignments = dict(zip(keys, combo))
+        try:
+            variants.append(Variant(i, assignments, with_changes(
+                scene, assignments, name=f"{scene.name}-{i:03d}",
+                source=f"sweep variant {i}")))
+        except SceneError as exc:
+            raise SceneError(f"sweep variant {i} ({', '.join(f'{k} = {v!r}' for k, v in assignments.items())}): {exc}") from None
+    return variants
+
+
+def parse_values(text: str) -> list:
+    """'0.5,1,true,stokes' → [0.5, 1, True, 'stokes'] (TOML-like scalars)."""
+    out = []
+    for item in text.split(","):
+        item = item.strip()
+        if item in ("true", "false"):
+            out.append(item == "true")
+            continue
+        for kind in (int, float):
+            try:
+                out.append(kind(item))
+                break
+            except ValueError:
+                continue
+        else:
+            out.append(item)
+    return out
+
+
+def output_names(scene: Scene) -> dict:
+    """What a sweep's outputs may be for ``scene``: stage → the quantity patterns it reports
+    (``limit_t*``: one per wall thickness), for the stages in the scene's plan."""
+    from ..pipeline.plan import plan_scene
+    return {name: scene.stages[name].quantities for name in plan_scene(scene).order}
+
+
+def check_outputs(scene, outputs) -> None:
+    """Every output is '<stage>.<quantity>' with a stage in the scene's plan and a quantity
+    that stage reports; otherwise a :class:`SceneError` naming it, with a close match.
+    ``scene`` is a scene or its planned stage names."""
+    stages = _stages()
+    names = (output_names(scene) if isinstance(scene, Scene)
+             else {n: stages[n].quantities for n in scene})
+    for out in outputs:
+        if not isinstance(out, str):
+            raise SceneError(f"sweep output {out!r}: expected a string '<stage>.<quantity>'")
+        stage, dot, quantity = out.partition(".")
+        every = [f"{s}.{q}" for s, qs in names.items() for q in qs]
+        if not dot or stage not in stages:
+            raise SceneError(f"sweep output {out!r}: expected '<stage>.<quantity>'"
+                             f"{close_matches(out, every)}; `powderbreak sweep SCENE "
+                             "--list-outputs` lists them")
+        if stage not in names:
+            raise SceneError(f"sweep output {out!r}: stage {stage!r} is not in the scene's plan "
+                             f"({', '.join(names)})")
+        if not stages[stage].reports(quantity):
+            raise SceneError(f"sweep output {out!r}: stage {stage!r} reports "
+                             f"{', '.join(stages[stage].quantities)}"
+                             f"{close_matches(quantity, stages[stage].quantities)}")
 
 
 # --- helpers -------------------------------------------------------------------------------
@@ -245,7 +386,7 @@ def _sourced(params: ParameterSet, overrides: dict, sources: dict, scene: str) -
 
 
 def _figure_formats(value) -> tuple[str, ...]:
-    from ..report.figures import FORMATS
+    from ..plotting.figures import FORMATS
     _typed(value, list, "figure_formats")
     for i, f in enumerate(value):
         if f not in FORMATS:
@@ -312,10 +453,10 @@ def _fits_the_pipe(params, options):
                                  f"{name}_um for µm)")
 
 
-def _sweep(sweep: dict) -> None:
+def _sweep(sweep: dict) -> SweepSpec | None:
     """[sweep]: vary = {key = [values]}, outputs = ["stage.quantity"], trends = {output =
     "increasing" | "decreasing"} along the first key, or {output = {key = trend}} along any
-    swept keys (checked on the variants in the report)."""
+    swept keys (checked on the variants in the report); ``None`` without ``vary``."""
     _reject_unknown(sweep, {"vary", "outputs", "trends"}, "sweep")
     vary = _typed(sweep.get("vary", {}), dict, "sweep.vary")
     for key, values in vary.items():
@@ -328,6 +469,7 @@ def _sweep(sweep: dict) -> None:
     for i, out in enumerate(outputs):
         if not isinstance(out, str) or out.count(".") != 1:
             raise SceneError(f"sweep.outputs[{i}] = {out!r}: expected '<stage>.<quantity>'")
+    trends = []
     for out, trend in _typed(sweep.get("trends", {}), dict, "sweep.trends").items():
         along = trend if isinstance(trend, dict) else {next(iter(vary), ""): trend}
         for key, sign in along.items():
@@ -339,6 +481,11 @@ def _sweep(sweep: dict) -> None:
         if out not in outputs:
             raise SceneError(f"sweep.trends.{out}: not one of sweep.outputs "
                              f"({', '.join(outputs) or 'none'})")
+        trends += [(out, key, sign) for key, sign in along.items()]
+    if not vary:
+        return None
+    return SweepSpec(tuple((k, tuple(v)) for k, v in vary.items()), tuple(outputs),
+                     tuple(trends))
 
 
 def _parameters(table: dict) -> ParameterSet:

@@ -1,10 +1,7 @@
 """The registry of pipeline stages. Importing this package registers the built-in stages,
 in pipeline order; each stage module holds no physics, only calls into the core."""
 
-from ..pipeline.stage import Stage
-from ..registry import Registry
-
-STAGES: Registry[Stage] = Registry("stage")
+from ._registry import STAGES
 
 from . import (flow, drift, line_transport, hertz, wall_impact, energy_regime,  # noqa: E402,F401
                stress_depth, fem_stress, corrected_energy, inlet_psd, fracture_rate,

@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import packing as pk
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     state = ctx.inputs["psd_evolution"]
     rho = result.outputs["bulk_density"]
     fig, ax = new_figure(right_axis=True, margins={"bottom": 1.1})

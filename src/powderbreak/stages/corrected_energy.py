@@ -8,8 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import hertz as hz
+from ..fem.table_axes import (DEFAULT_STRENGTHS, DEFAULT_WALLS, FINITE_STRENGTHS, LINEAR_LIMIT,
+                              cavity)
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 
 @dataclass(frozen=True)
@@ -45,7 +47,7 @@ class _Computed:
 
 def _profile_walls(wall):
     """The walls of the profile figure: the solid, the scene's (if hollow) and t/a = 0.02."""
-    return [None] + sorted({w for w in (None if wall >= 1.0 else wall, 0.02) if w},
+    return [None] + sorted({w for w in (cavity(wall), 0.02) if w},
                            reverse=True)
 
 
@@ -66,7 +68,7 @@ def compute(ctx) -> _Computed:
                              cache_dir=ctx.cache_dir, use_cache=ctx.use_cache,
                              radius_ratios=ratios, workers=ctx.workers,
                              finite=max(s, s_wall) > TABLE_LINEAR_LIMIT)
-    wall = 1.0 if p.structure.kind == "solid" else p.structure.wall_thickness_ratio
+    wall = p.structure.wall_ratio
     ac = o.profile_contact_radius
     profiles, starts, files = [], [], {}
     for t in _profile_walls(wall):
@@ -95,11 +97,11 @@ def _finite_field(wall, s, mat, o) -> dict:
     from ..fem.finite_contact import sphere_against_plane
     z = (np.pi * s / 4) ** 2
     problem = sphere_against_plane((0.5 * np.sqrt(z), 1.2 * np.sqrt(z)),
-                                   None if wall >= 1.0 else wall, mat.poisson_ratio,
+                                   cavity(wall), mat.poisson_ratio,
                                    order=o.element_order, elements_per_contact=4.0)
     path = problem.solve([z], fields=False, partial=True)
     level = path.levels[-1]
-    name = "solid" if wall >= 1.0 else f"hollow_t{wall:g}"
+    name = "solid" if cavity(wall) is None else f"hollow_t{wall:g}"
     return {f"contact_finite_{name}_z{level.approach:.3g}.vtu": problem.vtu_bytes(
         level, radius=o.field_radius, young_modulus=mat.contact_modulus)}
 
@@ -277,11 +279,11 @@ def figures(result, ctx):
 
 
 def _force_figure(table, e_prime):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     fig, ax = new_figure()
     for (t, q), c in table.curves.items():
         if q == 1.0:
-            ax.loglog(c["approach"], c["force"], label="solid" if t >= 1 else f"t/a = {t:g}")
+            ax.loglog(c["approach"], c["force"], label="solid" if cavity(t) is None else f"t/a = {t:g}")
     z = table.curves[(1.0, 1.0)]["approach"]
     ax.loglog(z, hz.contact_force(z, 1.0, e_prime), "k--", label="Hertz (5.3)")
     ax.set_xlabel("approach z/a (sphere on a rigid plane)")
@@ -292,7 +294,7 @@ def _force_figure(table, e_prime):
 
 
 def _pressure_figure(profiles, e_prime):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     fig, ax = new_figure()
     for t, st in profiles:
         ach = float(hz.contact_radius(st.force, 1.0, e_prime))
@@ -314,7 +316,7 @@ def _pressure_figure(profiles, e_prime):
 def _correction_map_figure(table):
     import matplotlib
 
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     from matplotlib.colors import LogNorm
     fig, axes = new_figure(ncols=2, width=5.0, colorbar="shared")
     rels = {}
@@ -346,7 +348,7 @@ def _correction_map_figure(table):
 
 
 def _failure_start_figure(starts, ac):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     fig, axes = new_figure(ncols=len(starts), width=3.6, height=3.9, colorbar="shared",
                            margins={"bottom": 0.95})     # room for the legend under the x labels
     axes = np.atleast_1d(axes)
@@ -381,12 +383,11 @@ def _failure_start_figure(starts, ac):
                       "the curved surface; below the wall of a hollow sphere, its cavity).", fig)
 
 
-#: the axes of the default correction table (fem.correction.DEFAULT_WALLS, DEFAULT_STRENGTHS
-#: and FINITE_STRENGTHS, LINEAR_LIMIT), here without importing the finite elements: a test
-#: keeps them equal
-TABLE_WALLS = (0.02, 1.0)
-TABLE_STRENGTHS = (1e-4, 0.5)
-TABLE_LINEAR_LIMIT = 1e-2
+#: the range of the default correction table's axes (:mod:`powderbreak.fem.table_axes`,
+#: which imports no finite elements)
+TABLE_WALLS = (DEFAULT_WALLS[0], DEFAULT_WALLS[-1])
+TABLE_STRENGTHS = (DEFAULT_STRENGTHS[0], FINITE_STRENGTHS[-1])
+TABLE_LINEAR_LIMIT = LINEAR_LIMIT
 
 
 def validate(options, params, radii):

@@ -17,7 +17,7 @@ from .. import transport as tr
 from ..conveying import nominal_particle_speed
 from ..errors import StokesRangeWarning
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 #: Stokes number τ_p κ v0 above which the leading order (4.12) is flagged as invalid.
 LEADING_ORDER_LIMIT = 0.1
@@ -192,7 +192,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import micrometres, new_figure
+    from ..plotting.figures import micrometres, new_figure
     field = result.outputs["drift_velocity"]
     if not len(field.curvatures):
         return []

@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import collisions as co
 from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult
-from . import STAGES
+from ._registry import STAGES
 
 
 def run(ctx) -> StageResult:
@@ -48,7 +48,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import micrometres, new_figure
+    from ..plotting.figures import micrometres, new_figure
     if "collision_energy" not in result.extras:
         return []
     crit = ctx.inputs["critical_energy"]

@@ -11,7 +11,7 @@ import numpy as np
 from .. import hertz as hz
 from ..errors import ParameterError
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 
 @dataclass(frozen=True)
@@ -90,10 +90,13 @@ def run(ctx) -> StageResult:
             # Oracles (Huber, half-space): the finite sphere adds a model error of order a_c/a
             # (≈ 0.85 a_c/a in σ_r), so the tolerances below hold for a_c/a ≤ 0.01.
             if ac <= 0.01 and abs(nu - 0.3) < 1e-12:
-                res.checks.append(Check("FE max shear = 0.310 p0 (Huber, ν = 0.3)",
-                                        abs(value / 0.310 - 1), 0.01))
-                res.checks.append(Check("FE depth of max shear = 0.481 a_c (Huber)",
-                                        abs(where / ac / 0.481 - 1), 0.03))
+                res.checks.append(Check(f"FE max shear = {hz.HUBER_MAX_SHEAR_QUOTED:.3f} p0 "
+                                        "(Huber, ν = 0.3)",
+                                        abs(value / hz.HUBER_MAX_SHEAR_QUOTED - 1), 0.01))
+                res.checks.append(Check("FE depth of max shear = "
+                                        f"{hz.HUBER_MAX_SHEAR_DEPTH_QUOTED:.3f} a_c (Huber)",
+                                        abs(where / ac / hz.HUBER_MAX_SHEAR_DEPTH_QUOTED - 1),
+                                        0.03))
             if ac <= 0.05:
                 res.checks.append(Check("FE σ_z on the axis, z ≤ 5 a_c, against Huber (over p0)",
                                         float(np.abs(s_fe.sigma_z - sz_h).max()), 0.02))
@@ -116,7 +119,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     o, nu = ctx.options, ctx.params.material.poisson_ratio
     ac = o.contact_radius
     cases = result.outputs["fem_stress"]

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import flow as fl
 from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     state = result.outputs["flow"]
     r = np.linspace(0.0, 1.0, 201)
     fig, ax = new_figure()

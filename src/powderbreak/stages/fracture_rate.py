@@ -15,7 +15,7 @@ from .. import hertz as hz
 from .. import strand as sd
 from ..hertz import sphere_mass
 from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 from ._options import model_parameters, with_model_options
 
 
@@ -255,7 +255,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import micrometres, new_figure
+    from ..plotting.figures import micrometres, new_figure
     line = result.outputs["fracture_rate"]
     if not line.bends:
         return []

@@ -11,7 +11,7 @@ from scipy.optimize import minimize_scalar
 
 from .. import hertz as hz
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 
 @dataclass(frozen=True)
@@ -53,8 +53,10 @@ def _oracle_checks(mat) -> list[Check]:
         shear = minimize_scalar(lambda z: -float(hz.huber_stress(0.0, z, 1.0, 1.0, nu).max_shear()),
                                 bounds=(0.2, 1.0), method="bounded", options={"xatol": 1e-8})
         # Johnson (1985) quotes 0.31 p0 at 0.48a; docs/model.md §5 quotes the three-digit values (the oracle).
-        checks.append(Check("max shear 0.310 p0 (Johnson §3.4)", abs(-shear.fun - 0.310), 5e-4))
-        checks.append(Check("depth of max shear 0.481a", abs(shear.x - 0.481), 5e-4))
+        checks.append(Check(f"max shear {hz.HUBER_MAX_SHEAR_QUOTED:.3f} p0 (Johnson §3.4)",
+                            abs(-shear.fun - hz.HUBER_MAX_SHEAR_QUOTED), 5e-4))
+        checks.append(Check(f"depth of max shear {hz.HUBER_MAX_SHEAR_DEPTH_QUOTED:.3f}a",
+                            abs(shear.x - hz.HUBER_MAX_SHEAR_DEPTH_QUOTED), 5e-4))
     return checks
 
 
@@ -95,7 +97,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import micrometres, new_figure
+    from ..plotting.figures import micrometres, new_figure
     nu = ctx.params.material.poisson_ratio
     zeta = np.linspace(0.0, 6.0, 301)
     fig, ax = new_figure()

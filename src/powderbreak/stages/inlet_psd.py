@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import psd
 from ..pipeline.stage import Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 from ._options import model_parameters, with_model_options
 
 

@@ -11,7 +11,7 @@ from .. import conveying as cv
 from .. import tracking as tk
 from .. import transport as tr
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 
 @dataclass(frozen=True)
@@ -147,7 +147,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import micrometres, new_figure
+    from ..plotting.figures import micrometres, new_figure
     line = result.outputs["line_transport"]
     a = micrometres(ctx.radii)
     fig, ax = new_figure(margins={"bottom": 1.1})

@@ -11,8 +11,9 @@ import numpy as np
 
 from .. import population as pb
 from .. import psd
+from ..geometry import sphere_volume
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 from ._options import model_parameters, with_model_options
 
 
@@ -37,7 +38,7 @@ def fragments(o, powder=None) -> pb.FragmentDistribution:
     if not spec.primary:
         return spec.build(model_parameters(spec, o))
     d = None if powder is None else powder.primary_diameter
-    return pb.fragment_distribution(o.fragments, None if d is None else np.pi / 6 * d**3,
+    return pb.fragment_distribution(o.fragments, None if d is None else sphere_volume(d / 2),
                                     **vars(model_parameters(spec, o)))
 
 
@@ -60,7 +61,7 @@ def compute(ctx) -> pb.LineState:
     o = ctx.options
     breakage, line = ctx.inputs["fracture_rate"], ctx.inputs["line_transport"]
     a = ctx.radii
-    x = 4.0 / 3.0 * np.pi * a**3
+    x = sphere_volume(a)
     plan = segments(line, breakage)
     kinds = [b for _, _, b in plan]
 
@@ -133,7 +134,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     state = result.outputs["psd_evolution"]
     a = ctx.radii
     edges = psd.bin_edges(a) * 2e6

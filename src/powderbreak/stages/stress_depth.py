@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import hertz as hz
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 
 @dataclass(frozen=True)
@@ -28,9 +28,10 @@ def compute(ctx):
     """The depth study (fem.depth) over the option walls and the scene's own, and a_c/a of an
     equal pair of the scene's particles when p0 reaches the contact yield stress (hertz)."""
     from ..fem.depth import run_depth_study
+    from ..fem.table_axes import cavity
     o, p = ctx.options, ctx.params
     walls = list(o.walls)
-    own = p.structure.wall_thickness_ratio if p.structure.kind == "hollow" else None
+    own = cavity(p.structure.wall_ratio)        # None: the solid sphere, studied anyway
     if own is not None and own not in walls:
         walls.append(own)
     study = run_depth_study(tuple(sorted(walls, reverse=True)), o.contact_over_thickness,
@@ -119,7 +120,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     study = result.outputs["stress_depth"]
     fig, axes = new_figure(ncols=2, width=5.0)
     for t in study.walls():

@@ -17,7 +17,7 @@ import numpy as np
 from .. import collisions as co
 from .. import transport as tr
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
-from . import STAGES
+from ._registry import STAGES
 
 DEAN_DEFINITIONS = {"mean_speed": "dean_mean_speed", "pressure_gradient": "dean_pressure_gradient",
                     "reynolds": "dean_reynolds"}
@@ -170,7 +170,7 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..report.figures import micrometres, new_figure
+    from ..plotting.figures import micrometres, new_figure
     f = result.outputs["wall_impact"]
     if not np.any(f.upsilon_axial):
         return []

@@ -35,6 +35,7 @@ STUDY_STAGES = {"fe_stress": ("fem_stress", "stress_depth"), "fe_zone": ("stress
 
 
 def fe_stress(repeats):
+    from .. import hertz as hz
     from ..fem.hertz_loading import HertzProblem
     from ..fem.meshes import sphere_section
     from ..fem.stress import smooth_peak
@@ -47,7 +48,7 @@ def fe_stress(repeats):
             return sol.problem.n_dofs, smooth_peak(d, sol.axis_stress(d).max_shear(), 0.25 * ac)[0]
         t, (dofs, value) = median_time(solve, repeats)
         rows.append({"knob": f"{n:g} elements per a_c ({dofs} unknowns)", "seconds": t,
-                     "error": abs(value / 0.310020 - 1)})
+                     "error": abs(value / hz.HUBER_MAX_SHEAR - 1)})
     return rows
 
 
@@ -222,7 +223,7 @@ DESCRIPTIONS = {
 def run_convergence(out_dir="reports/convergence", repeats=3, studies=tuple(STUDIES),
                     progress=lambda it, **kw: it) -> dict:
     """Run the studies and write convergence.json, convergence.md and convergence.png."""
-    from ..report.writer import atomic_directory
+    from .._files import atomic_directory
     result = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -259,7 +260,7 @@ ERROR_MEASURES = {
 
 def plot(result, path, formats=("png",)):
     """One panel per study: error (its norm on the y axis) against the median run time."""
-    from ..report.figures import new_figure, save
+    from ..plotting.figures import new_figure, save
     n = len(result)
     cols = min(n, 3)
     rows = -(-n // cols)

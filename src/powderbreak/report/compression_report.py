@@ -8,12 +8,12 @@ import json
 import numpy as np
 
 from ..pipeline.stage import Table
-from ..report.document import Bullets, FigureBlock, Heading, Paragraph, TableBlock
-from ..report.writer import fmt, write_document
+from .document import Bullets, FigureBlock, Heading, Paragraph, TableBlock
+from .writer import fmt, write_document
 
 
 def _figure(fit, label=""):
-    from ..report.figures import mark_synthetic, new_figure, render
+    from ..plotting.figures import mark_synthetic, new_figure, render
     fig, (ax, ax2) = new_figure(ncols=2, width=5.0, height=4.0)
     for k, p in enumerate(fit.particles):           # the points each particle was fitted on
         color = f"C{k % 10}"

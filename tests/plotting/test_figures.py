@@ -10,7 +10,7 @@ import textwrap
 
 import pytest
 
-from powderbreak.report.figures import FORMATS, PNG_DPI, layout_problems, new_figure, render, tidy
+from powderbreak.plotting.figures import FORMATS, PNG_DPI, layout_problems, new_figure, render, tidy
 
 
 def _png_size(data: bytes):
@@ -63,12 +63,12 @@ def test_library_code_never_imports_pyplot(tmp_path):
     code = textwrap.dedent(f"""
         import sys
         from powderbreak.scenes import parse_scene
-        from powderbreak.pipeline import run_scene
+        from powderbreak.report import report_scene
         scene = parse_scene('outputs = ["bulk_density", "critical_energy"]\\nfigures = true\\n'
                             '[sizes]\\ncount = 7\\n[drift]\\nfull_model_radii = [5e-6]\\n'
                             '[fracture_rate]\\nbreakage_model = "vogel_peukert"\\n')
         # one process, so that the figures are drawn here
-        run_scene(scene, {str(tmp_path / 'out')!r}, progress=False, use_cache=False, jobs=1)
+        report_scene(scene, {str(tmp_path / 'out')!r}, progress=False, use_cache=False, jobs=1)
         assert "matplotlib.pyplot" not in sys.modules, "pyplot imported"
         assert "matplotlib" in sys.modules
     """)
@@ -198,7 +198,7 @@ def test_axis_regions_are_what_matplotlib_measures():
     secondary and colorbar axes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from powderbreak.report.figures import _all_axes, _axis_region
+    from powderbreak.plotting.figures import _all_axes, _axis_region
     fig, axes = new_figure(ncols=3, width=4.0, colorbar="shared")
     axes[0].loglog(np.geomspace(1e-6, 1e-2, 9), np.geomspace(1, 1e3, 9))
     axes[0].twinx().plot([1e-6, 1e-2], [3e-7, 9e-7])
@@ -237,7 +237,7 @@ def test_ticks_outside_the_view_are_not_made_and_the_drawing_is_unchanged(monkey
     """tidy's locators keep only the log axes' ticks in view: the PNG is byte-identical to
     the one drawn with every location matplotlib's locators give, with fewer tick objects
     made; linear axes keep all their locations (their label precision depends on them)."""
-    from powderbreak.report import _ticks
+    from powderbreak.plotting import _ticks
     png = render(_tick_panels())["png"]
     fig = _tick_panels()
     render(fig)
@@ -300,7 +300,7 @@ def test_log_tick_labels_are_plain_powers_of_ten():
     """A long log axis reads 10⁻⁶ … 10⁻² in plain text (superscript digits), not mathtext."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from powderbreak.report.figures import power_of_ten_label
+    from powderbreak.plotting.figures import power_of_ten_label
     fig, ax = new_figure()
     ax.loglog([1e-6, 1e-2], [1.0, 10.0])
     tidy(ax)
@@ -345,7 +345,7 @@ def test_a_panel_colorbar_figure_that_does_not_fit_still_renders_whole(ncols):
 def test_plain_text_subscripts_are_drawn_as_subscripts():
     """"a_c" and "σ_f" in labels, titles and legends become mathtext subscripts when a figure
     is rendered; option names (vp_f_mat) and text already in $…$ are left alone."""
-    from powderbreak.report.figures import new_figure, render, subscripts
+    from powderbreak.plotting.figures import new_figure, render, subscripts
     assert subscripts("depth z/a_c") == r"depth z/$a_\mathrm{c}$"
     assert subscripts("σ_f / E*") == r"$σ_\mathrm{f}$ / E*"
     assert subscripts("vp_f_mat = 10") == "vp_f_mat = 10"
@@ -368,7 +368,7 @@ def test_the_layout_check_sees_left_and_right_titles_through_the_public_api():
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from powderbreak.report.figures import layout_problems, new_figure
+    from powderbreak.plotting.figures import layout_problems, new_figure
     for title, found in (("a", False), ("a left title far too long " * 4, True)):
         fig, (ax, ax2) = new_figure(ncols=2, width=3.0)
         ax.set_title(title, loc="left")
@@ -413,7 +413,7 @@ def _left_title_of(ax):
 def test_wide_log_axes_have_minor_ticks_only_at_unlabelled_decades():
     """Over more than four decades the minor ticks are the decades without a label (none
     between them); a short log axis keeps its eight a decade."""
-    from powderbreak.report.figures import WIDE_LOG_SPAN
+    from powderbreak.plotting.figures import WIDE_LOG_SPAN
     fig, (wide, short) = new_figure(ncols=2)
     wide.loglog([1e-9, 1e1], [1.0, 10.0])
     short.loglog([1.0, 1e3], [1.0, 10.0])
@@ -431,7 +431,7 @@ def test_markers_cut_by_the_frame_or_the_edge_are_found_and_warned_about():
     """A marker centred on the axis limit is drawn in half: found, for lines and scatters,
     and warned about when no list is given; the same markers drawn whole (clip_on=False, or
     inside the view) or wholly outside the view (hidden by the limits) are not."""
-    from powderbreak.report.figures import FigureDefectWarning, clipped_markers
+    from powderbreak.plotting.figures import FigureDefectWarning, clipped_markers
     fig, ax = new_figure()
     ax.plot([0.0, 0.5, 1.0], [0.0, 0.5, 1.0], "o", label="edge")
     ax.scatter([1.0], [0.5], s=40, label="dots")

@@ -7,13 +7,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..pipeline.stage import Table
-from ..report.document import Bullets, FigureBlock, Heading, Paragraph, TableBlock
-from ..report.writer import fmt, write_document
-from .campaign import FITTABLE
+from .document import Bullets, FigureBlock, Heading, Paragraph, TableBlock
+from .writer import fmt, write_document
+from ..calibration.campaign import FITTABLE
 
 
 def _png(fig, label=""):
-    from ..report.figures import mark_synthetic, render
+    from ..plotting.figures import mark_synthetic, render
     mark_synthetic(fig, label)
     return render(fig)["png"]
 
@@ -25,7 +25,7 @@ def _measured(t):
 
 def figures(result, campaign):
     """(name, caption, PNG bytes) of the fit's figures."""
-    from ..report.figures import new_figure
+    from ..plotting.figures import new_figure
     trials = campaign.trials
     n = len(trials)
     cols = min(n, 3)

@@ -1,5 +1,5 @@
-"""The tick formatter and locator of :func:`powderbreak.report.figures.tidy`. Their own module,
-importing matplotlib, so that :mod:`powderbreak.report.figures` can be imported without it;
+"""The tick formatter and locator of :func:`powderbreak.plotting.figures.tidy`. Their own module,
+importing matplotlib, so that :mod:`powderbreak.plotting.figures` can be imported without it;
 classes at module level, so that a tidied figure can be pickled."""
 
 from __future__ import annotations
