@@ -693,47 +693,66 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
     v_in = np.broadcast_to(positive_array("entry_speed", entry_speed), a.shape).astype(float)
     step = bend.pipe_radius / 32 if step_length is None else check_positive("step_length",
                                                                              step_length)
-    s, theta, w_fine, w_coarse = rule.points()
-    n, P = len(a), len(s)
-    # every (size, entry) pair is one particle, size-major
-    size = np.repeat(np.arange(n), P)
-    entry = np.tile(np.arange(P), n)
-    r_c = bend.pipe_radius - a[size]                           # centre at contact
-    r0 = np.sqrt(s[entry]) * r_c * (1 - 1e-9)
-    X0, Z0 = r0 * np.cos(theta[entry]), r0 * np.sin(theta[entry])
-    M = n * P
-    x = np.stack([bend.curvature_radius + X0, np.zeros(M), Z0], axis=1)
-    v = np.zeros((M, 3))
-    v[:, 1] = v_in[size]
-    tau = relaxation_time(a, density, gas.viscosity)[size]
-    drag_factor = DRAG_LAWS[drag]
-    t = np.zeros(M)
-    active = np.ones(M, bool)
-    on_wall = np.zeros(M, bool)
-    first_contact = np.full(M, np.inf)
-    exit_time = np.full(M, np.nan)
-    exit_speed = np.zeros(M)
-    exit_axial = np.zeros(M)
-    max_speed = _row_norm(v)
-    n_impacts = np.zeros(M, int)
-    phi_acc = np.zeros(M)                      # bend angle reached (rad), unwrapped
-    t_pass = bend.length / float(np.min(v_in))
-    # samples over 3 nominal passages: particles slowed in the bend are still sampled
-    sample_t = np.linspace(0.0, 3.0 * t_pass, samples)
-    cross = np.full((M, samples, 2), np.nan)
-    next_sample = np.zeros(M, int)
-    log = {k: [] for k in ("particle", "normal_speed", "tangential_speed", "angle",
-                           "bend_angle", "wall_angle", "time")}
-    slide_angle = np.full(M, np.nan)
-    steps = 0
-    a_p = a[size]
+    flight = _Flight(a, density, gas, bend, v_in, rebound, DRAG_LAWS[drag], rule, step,
+                     samples, max_impacts, time_limit)
+    while flight.active.any():
+        flight.step()
+    return flight.result()
 
-    def lam_of(u, vel, idx):
-        re = 2.0 * a_p[idx] * gas.density * _row_norm(u - vel) / gas.viscosity
-        return drag_factor(re) / tau[idx]
 
-    def record_samples(idx, t_old, t_new, x_old, v_old, c_old, lam_old, u_old):
+class _Flight:
+    """The particles of one bend in flight: every (size, entry) pair one particle,
+    size-major, followed step by step (:meth:`step`: the drag step, the wall contacts, the
+    sliding, the exits) until every one has left or stalled (:meth:`result`)."""
+
+    def __init__(self, a, density, gas, bend, v_in, rebound, drag_factor, rule, step, samples,
+                 max_impacts, time_limit):
+        self.a, self.density, self.gas, self.bend, self.v_in = a, density, gas, bend, v_in
+        self.rebound, self.drag_factor, self.step_path = rebound, drag_factor, step
+        self.samples, self.max_impacts, self.time_limit = samples, max_impacts, time_limit
+        s, theta, self.w_fine, self.w_coarse = rule.points()
+        n, P = len(a), len(s)
+        self.n, self.P = n, P
+        self.size = size = np.repeat(np.arange(n), P)
+        self.entry = entry = np.tile(np.arange(P), n)
+        self.r_c = bend.pipe_radius - a[size]                       # centre at contact
+        r0 = np.sqrt(s[entry]) * self.r_c * (1 - 1e-9)
+        X0, Z0 = r0 * np.cos(theta[entry]), r0 * np.sin(theta[entry])
+        M = n * P
+        self.x = np.stack([bend.curvature_radius + X0, np.zeros(M), Z0], axis=1)
+        self.v = np.zeros((M, 3))
+        self.v[:, 1] = v_in[size]
+        self.tau = relaxation_time(a, density, gas.viscosity)[size]
+        self.t = np.zeros(M)
+        self.active = np.ones(M, bool)
+        self.on_wall = np.zeros(M, bool)
+        self.first_contact = np.full(M, np.inf)
+        self.exit_time = np.full(M, np.nan)
+        self.exit_speed = np.zeros(M)
+        self.exit_axial = np.zeros(M)
+        self.max_speed = _row_norm(self.v)
+        self.n_impacts = np.zeros(M, int)
+        self.phi_acc = np.zeros(M)                     # bend angle reached (rad), unwrapped
+        self.t_pass = bend.length / float(np.min(v_in))
+        # samples over 3 nominal passages: particles slowed in the bend are still sampled
+        self.sample_t = np.linspace(0.0, 3.0 * self.t_pass, samples)
+        self.cross = np.full((M, samples, 2), np.nan)
+        self.next_sample = np.zeros(M, int)
+        self.log = {k: [] for k in ("particle", "normal_speed", "tangential_speed", "angle",
+                                    "bend_angle", "wall_angle", "time")}
+        self.slide_angle = np.full(M, np.nan)
+        self.steps = 0
+        self.a_p = a[size]
+
+    def lam_of(self, u, vel, idx):
+        """The drag rate λ (1/s) at the slip u − v of particles ``idx``."""
+        gas = self.gas
+        re = 2.0 * self.a_p[idx] * gas.density * _row_norm(u - vel) / gas.viscosity
+        return self.drag_factor(re) / self.tau[idx]
+
+    def record_samples(self, idx, t_old, t_new, x_old, v_old, c_old, lam_old, u_old):
         """Cross-sectional velocity at sample times within (t_old, t_new] (closed form)."""
+        samples, sample_t, next_sample = self.samples, self.sample_t, self.next_sample
         while True:
             k = next_sample[idx]
             due = (k < samples) & (sample_t[np.minimum(k, samples - 1)] <= t_new)
@@ -744,139 +763,168 @@ def track_bend(radii, density, gas: BendGas, bend: BendGeometry, entry_speed, *,
             dt = sample_t[kk] - t_old[due]
             xs, vs = _etd_state(x_old[due], v_old[due], u_old[due], c_old[due], lam_old[due],
                                 np.maximum(dt, 0.0))
-            _, _, e_rho, _ = _local(xs, bend)
+            _, _, e_rho, _ = _local(xs, self.bend)
             # free particles only: in flight before the first contact and between rebounds
             # (rebounding ones meet incoming ones); sliding ones belong to the strand
-            susp = ~on_wall[j]
+            susp = ~self.on_wall[j]
             vals = np.stack([np.sum(vs * e_rho, axis=1), vs[:, 2]], axis=1)
-            cross[j, kk] = np.where(susp[:, None], vals, np.nan)
+            self.cross[j, kk] = np.where(susp[:, None], vals, np.nan)
             next_sample[j] += 1
 
-    while active.any():
-        idx = np.nonzero(active)[0]
-        steps += 1
-        xa, va = x[idx], v[idx]
+    def step(self):
+        """One step of every particle still in the bend."""
+        idx = np.nonzero(self.active)[0]
+        self.steps += 1
+        xn, vn, phi_new, cross_wall, gone = self._drag_step(idx)
+        if cross_wall.any():
+            self._wall_contacts(idx, np.nonzero(cross_wall)[0], xn, vn, phi_new)
+        sliding = self.on_wall[idx] & ~gone
+        if sliding.any():
+            self._keep_on_wall(idx, np.nonzero(sliding)[0], xn, vn)
+        self.x[idx], self.v[idx] = xn, vn
+        self.phi_acc[idx] = phi_new
+        self.max_speed[idx] = np.maximum(self.max_speed[idx], _row_norm(vn))
+        stalled = self.t[idx] > self.time_limit * self.t_pass
+        done = gone | stalled
+        if done.any():
+            self._leave(idx[done], gone[done])
+
+    def _drag_step(self, idx):
+        """The closed-form drag step of particles ``idx``, cut at a wall contact inside it:
+        (positions, velocities, bend angles, which touched the wall, which left the bend)."""
+        bend, gas = self.bend, self.gas
+        xa, va = self.x[idx], self.v[idx]
         u0 = gas.velocity(xa, bend)
         # the step covers ``step`` of path at the faster of the particle and the gas it is
         # pulled to (a slow particle in fast gas would otherwise jump)
         speed = np.maximum(np.maximum(_row_norm(va), _row_norm(u0)),
                            1e-3 * max(gas.centreline_speed, 1e-9))
-        h = step / speed
-        lam0 = lam_of(u0, va, idx)
+        h = self.step_path / speed
+        lam0 = self.lam_of(u0, va, idx)
         zero = np.zeros_like(u0)
         xp, vp = _etd_state(xa, va, u0, zero, lam0, h)
         u1 = gas.velocity(xp, bend)
         c = (u1 - u0) / h[:, None]
-        lam = 0.5 * (lam0 + lam_of(u1, vp, idx))
+        lam = 0.5 * (lam0 + self.lam_of(u1, vp, idx))
         xn, vn = _etd_state(xa, va, u0, c, lam, h)
-        t_old = t[idx].copy()
+        t_old = self.t[idx].copy()
         # wall contact inside the step (free particles): bisection on the closed form
-        wn = _wall_distance(xn, bend, r_c[idx])
-        cross_wall = (wn >= 0) & ~on_wall[idx]
+        wn = _wall_distance(xn, bend, self.r_c[idx])
+        cross_wall = (wn >= 0) & ~self.on_wall[idx]
         dt = h.copy()
         if cross_wall.any():
             j = np.nonzero(cross_wall)[0]
-            dt[j] = _contact_time(xa[j], va[j], u0[j], c[j], lam[j], h[j], bend, r_c[idx[j]])
+            dt[j] = _contact_time(xa[j], va[j], u0[j], c[j], lam[j], h[j], bend,
+                                  self.r_c[idx[j]])
             xn[j], vn[j] = _etd_state(xa[j], va[j], u0[j], c[j], lam[j], dt[j])
-        record_samples(idx, t_old, t_old + dt, xa, va, c, lam, u0)
-        t[idx] = t_old + dt
+        self.record_samples(idx, t_old, t_old + dt, xa, va, c, lam, u0)
+        self.t[idx] = t_old + dt
         # bend exit (or back out through the entry)
         dphi = np.arctan2(xn[:, 1], xn[:, 0]) - np.arctan2(xa[:, 1], xa[:, 0])
-        phi_new = phi_acc[idx] + (dphi + np.pi) % (2 * np.pi) - np.pi
+        phi_new = self.phi_acc[idx] + (dphi + np.pi) % (2 * np.pi) - np.pi
         gone = (phi_new >= bend.angle) | (phi_new < -0.1)
         # particles that go past the exit in this step leave without their contact
         cross_wall &= ~gone
-        # contacts of free particles
-        if cross_wall.any():
-            j = np.nonzero(cross_wall)[0]
-            g = idx[j]
-            nrm = _wall_normal(xn[j], bend)
-            vel = vn[j]
-            v_n = np.sum(vel * nrm, axis=1)
-            v_t_vec = vel - v_n[:, None] * nrm
-            v_t = _row_norm(v_t_vec)
-            first_contact[g] = np.minimum(first_contact[g], t[g])
-            impact = ~rebound.sustained(v_n, _row_norm(vel), size[g])
-            if impact.any():
-                ji, gi = j[impact], g[impact]
-                vni, vti = v_n[impact], v_t[impact]
-                log["particle"].append(gi)
-                log["normal_speed"].append(vni)
-                log["tangential_speed"].append(vti)
-                log["angle"].append(np.arctan2(vni, vti))
-                log["bend_angle"].append(phi_new[ji])
-                log["wall_angle"].append(_wall_angle(xn[ji], bend))
-                log["time"].append(t[gi].copy())
-                n_impacts[gi] += 1
-                if np.any(n_impacts[gi] > max_impacts):
-                    raise RuntimeError(f"a particle made more than {max_impacts} wall impacts in "
-                                       "one bend; raise max_impacts or check the rebound model")
-                e_n = rebound.normal_coefficient(vni, size[gi])
-                vt_new = _tangential(rebound, v_t_vec[impact], vti, (1 + e_n) * vni, rolling=True)
-                vn[ji] = -e_n[:, None] * vni[:, None] * nrm[impact] + vt_new
-                # restart strictly inside the wall
-                xn[ji] -= 1e-9 * bend.pipe_radius * nrm[impact]
-            slide = ~impact
-            if slide.any():
-                js = j[slide]
-                vn[js] = _slide(rebound, vel[slide], v_t_vec[slide], v_t[slide], v_n[slide])
-                on_wall[idx[js]] = True
-                first = np.isnan(slide_angle[idx[js]])
-                slide_angle[idx[js[first]]] = phi_new[js[first]]
-        # sustained contact: project back onto the wall, remove the outward normal velocity
-        sliding = on_wall[idx] & ~gone
-        if sliding.any():
-            j = np.nonzero(sliding)[0]
-            d = _wall_distance(xn[j], bend, r_c[idx[j]])
-            nrm = _wall_normal(xn[j], bend)
-            left = d < -1e-6 * bend.pipe_radius
-            on_wall[idx[j[left]]] = False
-            push = ~left & (d > 0)
-            if push.any():
-                jp = j[push]
-                xn[jp] -= (d[push] + 1e-12 * bend.pipe_radius)[:, None] * nrm[push]
-            v_n = np.sum(vn[j] * nrm, axis=1)
-            out = ~left & (v_n > 0)
-            if out.any():
-                jo = j[out]
-                vt_vec = vn[jo] - v_n[out, None] * nrm[out]
-                vn[jo] = _slide(rebound, vn[jo], vt_vec, _row_norm(vt_vec), v_n[out])
-        x[idx], v[idx] = xn, vn
-        phi_acc[idx] = phi_new
-        max_speed[idx] = np.maximum(max_speed[idx], _row_norm(vn))
-        stalled = t[idx] > time_limit * t_pass
-        done = gone | stalled
-        if done.any():
-            g = idx[done]
-            active[g] = False
-            exit_time[g] = np.where(gone[done], t[g], np.inf)
-            _, _, _, e_phi = _local(x[g], bend)
-            exit_speed[g] = np.where(gone[done], _row_norm(v[g]), 0.0)
-            exit_axial[g] = np.where(gone[done], np.sum(v[g] * e_phi, axis=1), 0.0)
-    if log["particle"]:
-        parts = np.concatenate(log["particle"])
-        impacts = {k: np.concatenate(vals) for k, vals in log.items() if k != "particle"}
-    else:
-        parts = np.zeros(0, int)
-        impacts = {k: np.zeros(0) for k in log if k != "particle"}
-    order = np.zeros(parts.size, int)
-    seen = {}
-    for k, p_ in enumerate(parts):       # impacts are logged in time order per particle
-        seen[p_] = seen.get(p_, 0) + 1
-        order[k] = seen[p_]
-    impacts.update(size=size[parts], entry=entry[parts], order=order)
-    suspended = np.isfinite(cross[..., 0])
-    shape = (n, P)
-    st = relaxation_time(a, density, gas.viscosity) * v_in / bend.curvature_radius
-    bound = np.maximum(v_in, gas.max_speed)
-    return BendImpacts(
-        radii=a, bend=bend, impacts=impacts,
-        first_contact_time=first_contact.reshape(shape), exit_time=exit_time.reshape(shape),
-        exit_speed=exit_speed.reshape(shape), exit_axial_speed=exit_axial.reshape(shape),
-        sample_times=sample_t, cross_velocity=np.nan_to_num(cross).reshape(n, P, samples, 2),
-        suspended=suspended.reshape(n, P, samples), weights=w_fine, coarse_weights=w_coarse,
-        entry_speed=v_in, speed_bound=bound, steps=steps, stokes_number=st,
-        max_speed=max_speed.reshape(shape), slide_angle=slide_angle.reshape(shape))
+        return xn, vn, phi_new, cross_wall, gone
+
+    def _wall_contacts(self, idx, j, xn, vn, phi_new):
+        """The free particles ``idx[j]`` that reached the wall: an impact (logged, rebound)
+        or, where the contact is sustained, the start of sliding."""
+        bend, rebound, size, t = self.bend, self.rebound, self.size, self.t
+        g = idx[j]
+        nrm = _wall_normal(xn[j], bend)
+        vel = vn[j]
+        v_n = np.sum(vel * nrm, axis=1)
+        v_t_vec = vel - v_n[:, None] * nrm
+        v_t = _row_norm(v_t_vec)
+        self.first_contact[g] = np.minimum(self.first_contact[g], t[g])
+        impact = ~rebound.sustained(v_n, _row_norm(vel), size[g])
+        if impact.any():
+            ji, gi = j[impact], g[impact]
+            vni, vti = v_n[impact], v_t[impact]
+            log = self.log
+            log["particle"].append(gi)
+            log["normal_speed"].append(vni)
+            log["tangential_speed"].append(vti)
+            log["angle"].append(np.arctan2(vni, vti))
+            log["bend_angle"].append(phi_new[ji])
+            log["wall_angle"].append(_wall_angle(xn[ji], bend))
+            log["time"].append(t[gi].copy())
+            self.n_impacts[gi] += 1
+            if np.any(self.n_impacts[gi] > self.max_impacts):
+                raise RuntimeError(f"a particle made more than {self.max_impacts} wall impacts "
+                                   "in one bend; raise max_impacts or check the rebound model")
+            e_n = rebound.normal_coefficient(vni, size[gi])
+            vt_new = _tangential(rebound, v_t_vec[impact], vti, (1 + e_n) * vni, rolling=True)
+            vn[ji] = -e_n[:, None] * vni[:, None] * nrm[impact] + vt_new
+            # restart strictly inside the wall
+            xn[ji] -= 1e-9 * bend.pipe_radius * nrm[impact]
+        slide = ~impact
+        if slide.any():
+            js = j[slide]
+            vn[js] = _slide(rebound, vel[slide], v_t_vec[slide], v_t[slide], v_n[slide])
+            self.on_wall[idx[js]] = True
+            first = np.isnan(self.slide_angle[idx[js]])
+            self.slide_angle[idx[js[first]]] = phi_new[js[first]]
+
+    def _keep_on_wall(self, idx, j, xn, vn):
+        """Sustained contact of the sliding particles ``idx[j]``: projected back onto the
+        wall, the outward normal velocity removed; one that moved off the wall flies free."""
+        bend = self.bend
+        d = _wall_distance(xn[j], bend, self.r_c[idx[j]])
+        nrm = _wall_normal(xn[j], bend)
+        left = d < -1e-6 * bend.pipe_radius
+        self.on_wall[idx[j[left]]] = False
+        push = ~left & (d > 0)
+        if push.any():
+            jp = j[push]
+            xn[jp] -= (d[push] + 1e-12 * bend.pipe_radius)[:, None] * nrm[push]
+        v_n = np.sum(vn[j] * nrm, axis=1)
+        out = ~left & (v_n > 0)
+        if out.any():
+            jo = j[out]
+            vt_vec = vn[jo] - v_n[out, None] * nrm[out]
+            vn[jo] = _slide(self.rebound, vn[jo], vt_vec, _row_norm(vt_vec), v_n[out])
+
+    def _leave(self, g, gone):
+        """Particles ``g`` are done: out of the bend (``gone``) or stalled (exit speed 0)."""
+        self.active[g] = False
+        self.exit_time[g] = np.where(gone, self.t[g], np.inf)
+        _, _, _, e_phi = _local(self.x[g], self.bend)
+        self.exit_speed[g] = np.where(gone, _row_norm(self.v[g]), 0.0)
+        self.exit_axial[g] = np.where(gone, np.sum(self.v[g] * e_phi, axis=1), 0.0)
+
+    def result(self) -> BendImpacts:
+        """The impacts in time order per particle, the exit states and the samples."""
+        log, size, entry = self.log, self.size, self.entry
+        if log["particle"]:
+            parts = np.concatenate(log["particle"])
+            impacts = {k: np.concatenate(vals) for k, vals in log.items() if k != "particle"}
+        else:
+            parts = np.zeros(0, int)
+            impacts = {k: np.zeros(0) for k in log if k != "particle"}
+        order = np.zeros(parts.size, int)
+        seen = {}
+        for k, p_ in enumerate(parts):       # impacts are logged in time order per particle
+            seen[p_] = seen.get(p_, 0) + 1
+            order[k] = seen[p_]
+        impacts.update(size=size[parts], entry=entry[parts], order=order)
+        n, P, samples, a, bend, v_in = self.n, self.P, self.samples, self.a, self.bend, self.v_in
+        suspended = np.isfinite(self.cross[..., 0])
+        shape = (n, P)
+        st = relaxation_time(a, self.density, self.gas.viscosity) * v_in / bend.curvature_radius
+        bound = np.maximum(v_in, self.gas.max_speed)
+        return BendImpacts(
+            radii=a, bend=bend, impacts=impacts,
+            first_contact_time=self.first_contact.reshape(shape),
+            exit_time=self.exit_time.reshape(shape),
+            exit_speed=self.exit_speed.reshape(shape),
+            exit_axial_speed=self.exit_axial.reshape(shape), sample_times=self.sample_t,
+            cross_velocity=np.nan_to_num(self.cross).reshape(n, P, samples, 2),
+            suspended=suspended.reshape(n, P, samples), weights=self.w_fine,
+            coarse_weights=self.w_coarse, entry_speed=v_in, speed_bound=bound,
+            steps=self.steps, stokes_number=st, max_speed=self.max_speed.reshape(shape),
+            slide_angle=self.slide_angle.reshape(shape))
 
 
 def _wall_angle(x, bend):

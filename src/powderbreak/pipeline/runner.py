@@ -77,6 +77,10 @@ def _run_stage(stage, ctx: StageContext) -> StageResult:
     if undeclared:
         raise RuntimeError(f"stage {stage.name!r} reported {undeclared}, not in its declared "
                            f"quantities {stage.quantities}")
+    answered = set(result.answers) - {q.name for q in stage.answers}
+    if answered:
+        raise RuntimeError(f"stage {stage.name!r} answered {sorted(answered)}, not among its "
+                           f"declared answers {[q.name for q in stage.answers]}")
     return result
 
 
@@ -278,6 +282,9 @@ def _figure_task(stage, result, ctx, key, formats, compute=True):
         with using_cache(ctx.cache_dir, enabled=ctx.use_cache):    # a figure's meshes, too
             specs = stage.figures(result, ctx)
         for spec in specs:
+            if spec.name not in stage.figure_names:
+                raise RuntimeError(f"stage {stage.name!r} drew figure {spec.name!r}, not among "
+                                   f"its declared figures {stage.figure_names}")
             problems, defects = [], []
             files = render(spec.figure, formats, problems=problems, defects=defects)
             figures.append(RenderedFigure(spec.name, spec.caption, files, tuple(problems),

@@ -164,7 +164,12 @@ class StageResult:
     warnings: list[str] = field(default_factory=list)
     extras: dict[str, Any] = field(default_factory=dict)   # stage-internal data for figures
     files: dict[str, bytes] = field(default_factory=dict)  # extra files for the report folder
-    answers: dict[str, str] = field(default_factory=dict)  # question id -> answer in words
+    answers: dict[str, str] = field(default_factory=dict)  # question name -> answer in words
+
+    def answer(self, question, text: str) -> None:
+        """Answer ``question`` (a :class:`~powderbreak.pipeline.questions.Question` the stage
+        declares in ``Stage.answers``) in words."""
+        self.answers[question.name] = text
 
 
 @dataclass(frozen=True)
@@ -230,6 +235,11 @@ class Stage:
     #: where it is set (e.g. "parameters.powder.solid_density"); a scene that still sets one
     #: is an error saying where it moved
     moved_options: Mapping[str, str] = field(default_factory=dict, hash=False, compare=False)
+    #: the source report's questions the stage answers
+    #: (:data:`~powderbreak.pipeline.questions.QUESTIONS`); answering another is an error
+    answers: tuple = ()
+    #: the file stems of the figures ``figures`` draws; drawing another is an error
+    figure_names: tuple[str, ...] = ()
 
     def reports(self, quantity: str) -> bool:
         """Whether ``quantity`` is one of the declared :attr:`quantities`."""

@@ -26,6 +26,7 @@ from .._files import (REPORT_MARKS, _umask, atomic_directory, check_output_folde
                       recording_writes)
 from ..errors import ParameterError
 from ..parameters import flatten
+from ..pipeline.questions import QUESTIONS
 from ..units import unit_of
 from ..scenes import scene_data
 from .sweep import plot_sweep, sweep_units, write_sweep_table
@@ -34,22 +35,6 @@ from .document import (Bullets, Contents, FigureBlock, Heading, Links, Paragraph
                        to_html, to_markdown)
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "scikit-fem", "meshio", "tqdm")
-
-#: The source report's questions, in its order: id -> (question, figures that show the answer).
-QUESTIONS = {
-    "wall_impacts": ("Can collisions with the pipe wall break particles? (report §3)",
-                     ("wall_upsilon", "wall_impact_speed")),
-    "solid_sphere": ("Is it justified to treat the hollow particles as solid spheres? (report §5.2)",
-                     ("stress_depth", "hertz_axis_stress")),
-    "critical_energy": ("What is the critical energy, and its correction for hollow particles? "
-                        "(report §5.1, (5.8))", ("correction_map", "contact_force")),
-    "collisions": ("How many collisions break particles, and of which sizes? (report §6)",
-                   ("fracture_rate", "energy_regime")),
-    "bulk_density": ("How does the size distribution change, and by how much does the bulk "
-                     "density rise? (report §1, its aim)",
-                     ("psd_along_line", "diameters_along_line", "bulk_density")),
-}
-
 
 def fmt(value) -> str:
     """A number with 4 significant digits; other values as text; ``None`` (not applicable)
@@ -321,13 +306,13 @@ def _document(run, figures_by_stage, table_files, convergence=(None, None),
     if answers:
         blocks.append(Heading(2, "Answers to the source report's questions"))
         files = {f for items in figures_by_stage.values() for f, _, _ in items}
-        for qid, (question, figs) in QUESTIONS.items():
-            if qid not in answers:
+        for question in QUESTIONS.values():
+            if question.name not in answers:
                 continue
-            stage, text = answers[qid]
-            shown = [f"{f}.png" for f in figs if f"{f}.png" in files]
+            stage, text = answers[question.name]
+            shown = [f"{f}.png" for f in question.figures if f"{f}.png" in files]
             # each figure is shown once, in its stage's section; the answer names them
-            blocks += [Heading(3, question), Paragraph(text + (f" (Figures: {', '.join(shown)}, "
+            blocks += [Heading(3, question.text), Paragraph(text + (f" (Figures: {', '.join(shown)}, "
                                                                "in the stages below.)"
                                                                if shown else ""))]
     for name in run.plan.order:

@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import packing as pk
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.questions import BULK_DENSITY
 from ._registry import STAGES
 
 
@@ -78,14 +79,14 @@ def run(ctx) -> StageResult:
                             if state.broken_fraction()[0] == 0 else 0.0, 1e-12))
     from ..psd import mean_diameters
     d_in, d_out = (mean_diameters(ctx.radii, state.number[i])[0] for i in (0, -1))
-    res.answers["bulk_density"] = (
+    res.answer(BULK_DENSITY, (
         f"D[4,3] goes from {d_in * 1e6:.4g} to {d_out * 1e6:.4g} µm ({100 * (d_out / d_in - 1):+.3g} %) "
         f"and {100 * state.broken_fraction()[-1]:.3g} % of the volume breaks, releasing "
         f"{100 * state.released_air_fraction()[-1]:.3g} % of the occluded air; the bulk density "
         f"goes from {rho_b[0]:.4g} to {rho_b[-1]:.4g} kg/m³, {rho_b[-1] - rho_b[0]:+.3g} kg/m³ "
         f"({100 * (rho_b[-1] / rho_b[0] - 1):+.3g} %), of which packing "
         f"{100 * (phi[-1] / phi[0] - 1):+.3g} % and the occluded air released "
-        f"{100 * (rho_p[-1] / rho_p[0] - 1):+.3g} %.")
+        f"{100 * (rho_p[-1] / rho_p[0] - 1):+.3g} %."))
     res.notes.append(f"Bulk density {rho_b[0]:.4g} → {rho_b[-1]:.4g} kg/m³ "
                      f"({100 * (rho_b[-1] / rho_b[0] - 1):+.3g} %): packing "
                      f"{100 * (phi[-1] / phi[0] - 1):+.3g} %, particle density (occluded air "
@@ -115,6 +116,7 @@ def figures(result, ctx):
 
 STAGES.register("bulk_density", Stage(
     name="bulk_density", description="bulk density along the line", run=run, figures=figures,
+    figure_names=("bulk_density",), answers=(BULK_DENSITY,),
     quantities=('inlet_bulk_density', 'outlet_bulk_density', 'bulk_density_change',
                 'bulk_density_change_percent', 'packing_change_percent'),
     reads=("powder",),

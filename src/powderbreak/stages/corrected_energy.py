@@ -11,6 +11,7 @@ from .. import hertz as hz
 from ..fem.table_axes import (DEFAULT_STRENGTHS, DEFAULT_WALLS, FINITE_STRENGTHS, LINEAR_LIMIT,
                               cavity)
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.questions import CRITICAL_ENERGY
 from ._registry import STAGES
 
 
@@ -256,7 +257,7 @@ def run(ctx) -> StageResult:
     q = res.quantities
     res.notes.append(scene_correction_note(c, q))
     if _in_range(c):
-        res.answers["critical_energy"] = critical_energy_answer(c, q, ctx.params.material)
+        res.answer(CRITICAL_ENERGY, critical_energy_answer(c, q, ctx.params.material))
     res.notes += [deviation_note(c.table, t) for t in c.table.walls[:-1]]
     res.files.update(c.files)
     res.extras["profiles"] = c.profiles
@@ -402,6 +403,8 @@ def validate(options, params, radii):
 
 STAGES.register("corrected_energy", Stage(
     name="corrected_energy", heavy_imports=("skfem", "meshio"), cost=10.0,
+    figure_names=("contact_force", "contact_pressure", "correction_map", "failure_start"),
+    answers=(CRITICAL_ENERGY,),
     quantities=('strength_ratio', 'correction_pressure', 'correction_pressure_solid',
                 'correction_von_mises', 'correction_von_mises_solid', 'deviation_limit_t*'),
     reads=('material', 'structure', 'line'),

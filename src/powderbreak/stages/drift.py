@@ -224,6 +224,7 @@ def figures(result, ctx):
 
 STAGES.register("drift", Stage(
     name="drift", description="centrifugal drift of particles in the bends (report §4)",
+    figure_names=("drift_speed", "drift_trajectories"),
     quantities=('drift_at_50um',),
     reads=('material', 'gas', 'line', 'conditions'),
     run=run, figures=figures, requires=("flow",), provides=("drift_velocity",),

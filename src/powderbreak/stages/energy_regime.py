@@ -72,6 +72,7 @@ def figures(result, ctx):
 
 STAGES.register("energy_regime", Stage(
     name="energy_regime", description="collision energy against critical energy (the regime)",
+    figure_names=("energy_regime",),
     quantities=('ratio_median', 'fraction_breaking'),
     reads=('material',),
     run=run, figures=figures, requires=("line_transport", "critical_energy"),

@@ -164,6 +164,7 @@ def figures(result, ctx):
 
 STAGES.register("fem_stress", Stage(
     name="fem_stress", heavy_imports=("skfem", "meshio"),
+    figure_names=("fem_axis_stress", "fem_von_mises_maps"),
     quantities=('solid_max_tension', 'solid_unknowns', 'hollow_t*_max_tension',
                 'hollow_t*_unknowns', 'max_shear', 'max_shear_depth', 'load_error'),
     reads=('material',),

@@ -108,6 +108,7 @@ def figures(result, ctx):
 
 STAGES.register("flow", Stage(
     name="flow", description="Reynolds and Dean numbers, regime and velocity profile (report §2)",
+    figure_names=("flow_profiles",),
     quantities=('reynolds_number', 'pressure_gradient', 'regime', 'profile', 'dean_number_2_1',
                 'dean_number_2_2', 'dean_number_2_5', 'curvature_ratio',
                 'boundary_layer_thickness', 'axial_speed_scale'),

@@ -15,6 +15,7 @@ from .. import hertz as hz
 from .. import strand as sd
 from ..hertz import sphere_mass
 from ..pipeline.stage import FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.questions import COLLISIONS
 from ._registry import STAGES
 from ._options import model_parameters, with_model_options
 
@@ -248,7 +249,7 @@ def run(ctx) -> StageResult:
                          "breaks in this model.")
         return res
     wall_wins = _wall_dominated_radii(ctx, result)
-    res.answers["collisions"] = collisions_answer(ctx, model, res.quantities, wall_wins)
+    res.answer(COLLISIONS, collisions_answer(ctx, model, res.quantities, wall_wins))
     res.notes.append(dominant_mechanism_note(ctx, wall_wins))
     res.notes.append(breakage_parameters_note(ctx, model))
     return res
@@ -294,6 +295,7 @@ def validate(options, params, radii):
 
 STAGES.register("fracture_rate", Stage(
     name="fracture_rate", description="collisions, wall impacts and the fracture rate (report §6)",
+    figure_names=("fracture_rate",), answers=(COLLISIONS,),
     quantities=('breakage_model', 'energy_method', 'max_selection_rate', 'breakage_per_bend',
                 'collision_breakage_per_bend', 'wall_breakage_per_bend',
                 'breaking_fraction_of_collisions', 'strand_thickness', 'strand_impact_fraction'),

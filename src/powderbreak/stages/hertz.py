@@ -128,6 +128,7 @@ def figures(result, ctx):
 
 STAGES.register("hertz", Stage(
     name="hertz", description="Hertz contact and the critical energy (report §5)",
+    figure_names=("hertz_axis_stress", "critical_energy_map"),
     quantities=('effective_modulus', 'critical_energy_pair', 'failure_stress',
                 'critical_energy_wall', 'effective_modulus_wall', 'failure_approach',
                 'contact_radius_ratio', 'yield_velocity_pair', 'johnson_yield_velocity'),

@@ -220,6 +220,7 @@ def validate(options, params, radii):
 STAGES.register("line_transport", Stage(
     name="line_transport", cost=3.0, description="solids speed along the line and particles followed "
     "through the bends (any Stokes number)", reads=("material", "gas", "line", "conditions"),
+    figure_names=("solids_speed", "bend_impacts", "bend_hits"),
     quantities=('speed_model', 'centreline_gas_speed', 'gas_model', 'pressure_drop',
                 'solids_pressure_drop', 'inlet_air_speed', 'first_bend_secondary_speed',
                 'max_impact_speed', 'max_impact_speed_ratio', 'hit_fraction_quadrature_error',

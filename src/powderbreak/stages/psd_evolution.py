@@ -215,6 +215,7 @@ def validate(options, params, radii):
 
 STAGES.register("psd_evolution", Stage(
     name="psd_evolution", description="size distribution along the line (population balance)",
+    figure_names=("psd_along_line", "diameters_along_line"),
     reads=("powder.primary_diameter", "powder.vacuole_diameter"), validate=validate,
     quantities=('outlet_d43', 'outlet_d50', 'd43_change', 'broken_fraction',
                 'released_air_fraction'),

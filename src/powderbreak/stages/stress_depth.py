@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import hertz as hz
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.questions import SOLID_SPHERE
 from ._registry import STAGES
 
 
@@ -106,7 +107,7 @@ def run(ctx) -> StageResult:
                                       f"a_c/t where hollow (t/a = {t:g}) and solid differ by "
                                       f"{100 * o.tolerance:g} % of p0 (none: not reached)")
     res.notes += verdict(study, real_ac, own)
-    res.answers["solid_sphere"] = solid_sphere_answer(study, res.notes)
+    res.answer(SOLID_SPHERE, solid_sphere_answer(study, res.notes))
     res.tables["depth"] = depth_table(study)
     # Oracle: the solid sphere's 1 % depth of |σ_z| against Huber's half-space (the finite
     # sphere shifts it by O(a_c/a)).
@@ -144,6 +145,7 @@ def figures(result, ctx):
 
 STAGES.register("stress_depth", Stage(
     name="stress_depth", heavy_imports=("skfem", "meshio"), cost=4.0,
+    figure_names=("stress_depth",), answers=(SOLID_SPHERE,),
     reads=('material', 'structure'),
     description="depth of the contact stress against the wall (report §5.2)",
     quantities=('contact_radius_at_failure', 'limit_t*', 'unknowns_largest'),

@@ -17,6 +17,7 @@ import numpy as np
 from .. import collisions as co
 from .. import transport as tr
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.questions import WALL_IMPACTS
 from ._registry import STAGES
 
 DEAN_DEFINITIONS = {"mean_speed": "dean_mean_speed", "pressure_gradient": "dean_pressure_gradient",
@@ -163,8 +164,8 @@ def run(ctx) -> StageResult:
         return res
     res.outputs["wall_impact"] = first.field
     summarise(res, ctx, first)
-    res.answers["wall_impacts"] = hardest_impact_answer(ctx.radii, first,
-                                                        ctx.inputs["critical_energy"].wall)
+    res.answer(WALL_IMPACTS, hardest_impact_answer(ctx.radii, first,
+                                                   ctx.inputs["critical_energy"].wall))
     res.notes.append(toy_problem_validity_note(ctx.radii, first.field))
     return res
 
@@ -204,6 +205,7 @@ def figures(result, ctx):
 
 STAGES.register("wall_impact", Stage(
     name="wall_impact", description="particle–wall impacts in the bends (report §3, docs/model.md §9)",
+    figure_names=("wall_upsilon", "wall_impact_speed"), answers=(WALL_IMPACTS,),
     reads=('material', 'gas', 'line'),
     quantities=('dean_number', 'epsilon', 'speed_scale', 'upsilon_one_radius',
                 'max_impact_speed', 'max_energy_ratio'),
