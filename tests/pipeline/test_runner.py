@@ -312,3 +312,35 @@ def test_old_idle_lock_files_are_removed_and_held_or_recent_ones_kept(tmp_path):
         ResultCache(directory)
     assert not old.exists() and held.exists() and recent.exists()
     assert ResultCache(directory).load("table", "k1") == 1
+
+
+def test_a_rerun_gives_what_a_run_of_the_changed_scene_gives(tmp_path):
+    """Rerun: the breakage redone with another Vogel–Peukert f_Mat and energy scale gives the
+    results of a fresh run of the scene with those options, exactly; the stages upstream
+    keep their results, and the relative speeds are computed once for all reruns."""
+    from scene_texts import light_line
+
+    from powderbreak.errors import ParameterError
+    from powderbreak.pipeline import Rerun
+    scene = parse_scene(light_line("rerun"))
+    base = run_scene(scene, cache_dir=tmp_path / "c", progress=False, jobs=1)
+    rerun = Rerun(base)
+    changes = {"fracture_rate": {"vp_f_mat": 3.0, "critical_energy_scale": 0.5}}
+    again = rerun(changes)
+    changed = dataclasses.replace(scene, options={
+        **scene.options, "fracture_rate": dataclasses.replace(scene.options["fracture_rate"],
+                                                              **changes["fracture_rate"])})
+    fresh = run_scene(changed, cache_dir=tmp_path / "c", progress=False, jobs=1)
+    downstream = {"fracture_rate", "psd_evolution", "bulk_density"} & set(base.plan.order)
+    assert downstream and {n for n, c in again.cached.items() if not c} == downstream
+    for name in base.plan.order:
+        got = {q: v.value for q, v in again.results[name].quantities.items()}
+        want = {q: v.value for q, v in fresh.results[name].quantities.items()}
+        assert got == want, name
+        if name not in downstream:
+            assert again.results[name] is base.results[name]
+    broken = again.results["psd_evolution"].quantities["broken_fraction"].value
+    assert broken != base.results["psd_evolution"].quantities["broken_fraction"].value
+    assert len(rerun._reuse["fracture_rate"]) == 1                 # the relative speeds, kept
+    with pytest.raises(ParameterError, match="not in the run's plan"):
+        rerun({"stress_depth": {"tolerance": 0.1}})

@@ -70,13 +70,14 @@ def _statistics(edges, cumulative):
 
 
 class TrialModel:
-    """The chain of one trial with everything upstream of the breakage computed once."""
+    """The chain of one trial: its scene run once through the pipeline, then run again from
+    the breakage on for each set of fitted values (:class:`~powderbreak.pipeline.Rerun`:
+    everything upstream of the breakage, and the relative speeds of the sizes, computed
+    once)."""
 
     def __init__(self, campaign: Campaign, trial: Trial, cache_dir=None, use_cache=True):
-        from ..pipeline import run_scene
-        from ..pipeline.stage import StageContext
+        from ..pipeline import Rerun, run_scene
         from ..scenes import load_scene, with_changes
-        from ..stages import fracture_rate
         self.trial = trial
         self.cache_dir = cache_dir
         flow = ({"parameters.conditions.mass_loading": trial.mass_loading}
@@ -84,7 +85,7 @@ class TrialModel:
                 else {"parameters.conditions.solids_mass_flow": trial.solids_mass_flow})
         self.scene = with_changes(
             load_scene(campaign.scene),
-            {"outputs": ["fracture_rate"], "figures": False,
+            {"outputs": ["bulk_density"], "figures": False,
              "parameters.conditions.air_speed": trial.air_speed, **flow,
              "inlet_psd.distribution": "csv",
              "inlet_psd.csv_file": str(trial.inlet_file.resolve())},
@@ -93,18 +94,8 @@ class TrialModel:
             name=f"{campaign.name}-fit", source=f"campaign {campaign.name}, trial {trial.name}")
         run = run_scene(self.scene, progress=False, cache_dir=cache_dir, use_cache=use_cache)
         self.warnings = [w for n in run.plan.order for w in run.results[n].warnings]
-        available = {}
-        for n in run.plan.order:
-            available.update(run.results[n].outputs)
+        self.rerun = Rerun(run)
         self.radii = self.scene.sizes.radii()
-        self._available = available
-        self._context = StageContext
-        self.fracture_context = StageContext(
-            self.scene.parameters, self.scene.options["fracture_rate"], self.radii,
-            {k: available[k] for k in run.plan.requires["fracture_rate"]})
-        self.relative = fracture_rate.relative_speeds(self.fracture_context,
-                                                      available["line_transport"],
-                                                      available["inlet_psd"])
         from ..psd import bin_edges
         self.grid_edges = 2 * bin_edges(self.radii)
         lo, hi = self.grid_edges[0], self.grid_edges[-1]
@@ -116,22 +107,13 @@ class TrialModel:
 
     def predict(self, values: dict) -> Prediction:
         """The outlet of the trial for fitted parameter values (name → value)."""
-        from ..stages import bulk_density, fracture_rate, psd_evolution
         options = {}
         for name, value in values.items():
             p = FITTABLE[name]
             options.setdefault(p.stage, {})[p.option] = float(value)
-        ctx = dataclasses.replace(self.fracture_context, options=dataclasses.replace(
-            self.fracture_context.options, **options.get("fracture_rate", {})))
-        breakage = fracture_rate.compute(ctx, self.relative)
-        scene = self.scene
-        pe = self._context(scene.parameters, scene.options["psd_evolution"], self.radii,
-                           {"fracture_rate": breakage,
-                            "line_transport": self._available["line_transport"]})
-        state = psd_evolution.compute(pe)
-        bd = self._context(scene.parameters, scene.options["bulk_density"], self.radii,
-                           {"psd_evolution": state})
-        _, _, rho = bulk_density.compute(bd, state)
+        run = self.rerun(options)
+        state = run.results["psd_evolution"].outputs["psd_evolution"]
+        rho = run.results["bulk_density"].outputs["bulk_density"]
         vol = state.number[-1] * state.pivots
         grid_cum = np.concatenate([[0.0], np.cumsum(vol) / vol.sum()])
         edges = self.trial.outlet.edges

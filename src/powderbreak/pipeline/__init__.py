@@ -5,8 +5,8 @@ closure of the requested outputs and nothing else; results are cached by their i
 from .stage import (Check, FigureSpec, Quantity, Stage, StageContext, StageResult, Table,
                     option)
 from .plan import Plan, plan_scene
-from .runner import RenderedFigure, RunResult, progress_bars, run_scene, stage_keys
+from .runner import RenderedFigure, Rerun, RunResult, progress_bars, run_scene, stage_keys
 
-__all__ = ["Check", "FigureSpec", "Plan", "Quantity", "RenderedFigure", "RunResult", "Stage",
-           "StageContext", "StageResult", "Table", "option", "plan_scene", "progress_bars",
-           "run_scene", "stage_keys"]
+__all__ = ["Check", "FigureSpec", "Plan", "Quantity", "RenderedFigure", "Rerun", "RunResult",
+           "Stage", "StageContext", "StageResult", "Table", "option", "plan_scene",
+           "progress_bars", "run_scene", "stage_keys"]

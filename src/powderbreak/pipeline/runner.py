@@ -171,13 +171,9 @@ class _StageTasks:
         return rank
 
     def context(self, name, outputs, progress):
-        stage = self.stages[name]
-        return StageContext(params=parameters_for(stage, self.scene.parameters),
-                            options=self.scene.options[name], radii=self.scene.sizes.radii(),
-                            inputs={r: outputs[r] for r in self.plan.requires[name]},
-                            progress=progress, use_cache=self.use_cache,
-                            cache_dir=self.cache_dir,
-                            workers=self.workers if self.workers > 1 else "auto")
+        return stage_context(self.scene, self.plan, name, outputs, progress=progress,
+                             use_cache=self.use_cache, cache_dir=self.cache_dir,
+                             workers=self.workers if self.workers > 1 else "auto")
 
     def run(self, progress):
         """(stage name, outcome) for every planned stage, as each completes. Cached parts run
@@ -247,6 +243,70 @@ class _StageTasks:
                         kind, name = running.pop(future)
                         if (finished := finish(kind, name, future.result())) is not None:
                             yield finished
+
+
+def stage_context(scene, plan, name, outputs, **settings) -> StageContext:
+    """What stage ``name`` of ``scene`` sees: the parameters it reads, its options, the
+    scene's radii and, from ``outputs``, the inputs the plan gives it; ``settings`` are the
+    context's run settings (progress, use_cache, cache_dir, workers, reuse)."""
+    stage = scene.stages[name]
+    return StageContext(params=parameters_for(stage, scene.parameters),
+                        options=scene.options[name], radii=scene.sizes.radii(),
+                        inputs={r: outputs[r] for r in plan.requires[name]}, **settings)
+
+
+class Rerun:
+    """A run to run again and again with some stage options changed (a fit's evaluations),
+    in this process: each call runs the stages whose options change and every stage
+    downstream of them, the others keep the run's results; no cache and no figures. A call
+    gives what :func:`run_scene` gives for the changed scene (a test). Each stage that runs
+    again gets a ``reuse`` dict (:class:`~powderbreak.pipeline.stage.StageContext`) kept by
+    this object while the stage's inputs stay the run's, emptied when they change.
+
+    Parameters
+    ----------
+    run : RunResult
+        The run whose chain is redone.
+    """
+
+    def __init__(self, run: RunResult):
+        self.run = run
+        self._reuse = {name: {} for name in run.plan.order}
+
+    def __call__(self, options: dict) -> RunResult:
+        """The run with ``options`` (``{stage: {option: value}}``) changed. The values are
+        taken as given (a scene file's checks of options are the parser's); a change of the
+        plan (an option that makes a stage need other inputs) is refused."""
+        scene, plan = self.run.scene, self.run.plan
+        unknown = sorted(set(options) - set(plan.order))
+        if unknown:
+            raise ParameterError(f"rerun: stages {unknown} are not in the run's plan "
+                                 f"({', '.join(plan.order)})")
+        changed = {**scene.options, **{name: dataclasses.replace(scene.options[name], **values)
+                                       for name, values in options.items()}}
+        scene = dataclasses.replace(scene, options=changed)
+        if plan_scene(scene).requires != plan.requires:
+            raise ParameterError(f"rerun: the options {options} change the plan; run the "
+                                 "changed scene with run_scene")
+        start = time.perf_counter()
+        new = RunResult(scene=scene, plan=plan, results=dict(self.run.results), workers=1,
+                        cached={name: True for name in plan.order},
+                        seconds={name: 0.0 for name in plan.order})
+        outputs, redone = {}, set()
+        for name in plan.order:
+            inputs_changed = any(p in redone
+                                 for p in _providers(plan.requires[name], scene.stages))
+            if name in options or inputs_changed:
+                reuse = self._reuse[name] if not inputs_changed else {}
+                ctx = stage_context(scene, plan, name, outputs, use_cache=False, workers=1,
+                                    reuse=reuse)
+                t0 = time.perf_counter()
+                new.results[name] = _run_stage(scene.stages[name], ctx)
+                new.seconds[name], new.cached[name] = time.perf_counter() - t0, False
+                redone.add(name)
+            outputs.update(new.results[name].outputs)
+        new.wall_seconds = time.perf_counter() - start
+        return new
 
 
 def _result_task(stage, ctx: StageContext, key, compute=True) -> _Outcome | None:

@@ -187,7 +187,10 @@ class StageContext:
     radii of the scene (m), upstream outputs by name, a progress-bar factory, the run's
     cache settings (for stages that keep caches of their own, such as the correction table)
     and the worker processes a stage may start for its own parallel work ("auto": its own
-    choice)."""
+    choice). ``reuse``: in a chain run again and again with other options
+    (:class:`~powderbreak.pipeline.runner.Rerun`), a dict the caller keeps for this stage while
+    its inputs stay the same: the stage may keep there what depends only on its inputs and
+    on options it names in the key, and find it again; ``None`` in an ordinary run."""
 
     params: Any
     options: Any
@@ -197,6 +200,7 @@ class StageContext:
     use_cache: bool = True
     cache_dir: Any = None
     workers: Any = "auto"
+    reuse: dict | None = None
 
 
 @dataclass(frozen=True)

@@ -99,9 +99,16 @@ def _relative(ctx, seg, T):
 def relative_speeds(ctx, line, inlet) -> dict:
     """The relative speeds of sizes in every bend (label → RelativeSpeeds, with the bend's
     residence time: the inlet-volume mean of the sizes' own): they depend on the transport
-    only, not on the breakage model."""
-    return {seg.label: _relative(ctx, seg, float(seg.residence_time @ inlet.volume_fraction))
-            for seg in line.bends}
+    and on the options ``kernel`` and ``profile_average`` only, not on the breakage model, so
+    a chain run again with other breakage options (``ctx.reuse``) computes them once."""
+    key = ("relative_speeds", ctx.options.kernel, ctx.options.profile_average)
+    if ctx.reuse is not None and key in ctx.reuse:
+        return ctx.reuse[key]
+    relative = {seg.label: _relative(ctx, seg, float(seg.residence_time @ inlet.volume_fraction))
+                for seg in line.bends}
+    if ctx.reuse is not None:
+        ctx.reuse[key] = relative
+    return relative
 
 
 def compute(ctx, relative=None) -> co.LineBreakage:
