@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import contextlib
 
+from .cache import Memo
+
 #: The environment variable that switches the limit off ("off"), for a benchmark that
 #: measures its effect: read at each use (and seen by pool workers), it changes speed, never
 #: results.
@@ -24,26 +26,27 @@ def enabled() -> bool:
     return os.environ.get(SWITCH, "on").strip().lower() != "off"
 
 
-#: threadpoolctl's view of the loaded libraries, and how many modules were loaded when it
-#: was taken: a fresh ``threadpool_limits`` reads /proc/self/maps every time (1.4 ms in a
+#: threadpoolctl's view of the loaded libraries, keyed by how many modules were loaded when
+#: it was taken: a fresh ``threadpool_limits`` reads /proc/self/maps every time (1.4 ms in a
 #: process with the finite elements and matplotlib loaded, 16 % of a fit's time in its
-#: population-balance segments), a kept controller limits in microseconds. A memo of one
-#: entry, keyed by the modules loaded; it holds no result, only which libraries to limit.
-_CONTROLLER: dict = {"modules": -1, "controller": None}
+#: population-balance segments), a kept controller limits in microseconds. A bounded memo of
+#: one entry; it holds no result, only which libraries to limit.
+_CONTROLLERS = Memo(maxsize=1)
 
 
 def _controller():
     """A ThreadpoolController, taken again whenever modules were imported since (one of them
     may have brought its own BLAS); None without threadpoolctl."""
     import sys
-    if _CONTROLLER["modules"] != len(sys.modules):
-        try:
-            from threadpoolctl import ThreadpoolController
-        except ImportError:                  # a missing optional speed-up, not an error
-            return None
-        _CONTROLLER["controller"] = ThreadpoolController()
-        _CONTROLLER["modules"] = len(sys.modules)
-    return _CONTROLLER["controller"]
+    return _CONTROLLERS.get(len(sys.modules), _new_controller)
+
+
+def _new_controller():
+    try:
+        from threadpoolctl import ThreadpoolController
+    except ImportError:                  # a missing optional speed-up, not an error
+        return None
+    return ThreadpoolController()
 
 
 @contextlib.contextmanager
