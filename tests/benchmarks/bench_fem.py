@@ -29,9 +29,9 @@ HUBER_MAX_SHEAR = 0.310020
 
 def build(ac, order, kind, level, solver="auto"):
     if kind == "graded":
-        sphere = sphere_section((ac,), None, "half", elements_per_contact=2.0 * 2**level)
+        sphere = sphere_section((ac,), 1.0, "half", elements_per_contact=2.0 * 2**level)
     else:
-        base = sphere_section((ac,), None, "half", elements_per_contact=1.0, fine_zone=0.0,
+        base = sphere_section((ac,), 1.0, "half", elements_per_contact=1.0, fine_zone=0.0,
                               growth=1.0, max_size=0.09)
         sphere = refine_uniformly(base, level)
     problem = HertzProblem(sphere, NU, order, "inertia", solver=solver)

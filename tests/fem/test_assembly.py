@@ -9,7 +9,7 @@ from powderbreak.fem.hertz_loading import HertzProblem
 from powderbreak.fem.meshes import sphere_section
 
 
-@pytest.mark.parametrize("order, wall", [(1, None), (2, None), (2, 0.2)])
+@pytest.mark.parametrize("order, wall", [(1, 1.0), (2, 1.0), (2, 0.2)])
 def test_stiffness_stress_matrices_and_single_load_recovery_equal_the_forms(order, wall):
     sm = sphere_section((0.02,), wall, "half", elements_per_contact=4)
     pr = HertzProblem(sm, 0.3, order, "inertia")
@@ -35,7 +35,7 @@ def test_a_block_of_load_steps_recovers_as_each_step_alone():
     """A contact curve's fields in one block solve and projection equal each step's own; a
     single first step takes the quadrature path and builds no stress matrices."""
     from powderbreak.fem.contact import sphere_on_plane
-    problem = sphere_on_plane((0.01,), None, 0.3, 2)
+    problem = sphere_on_plane((0.01,), 1.0, 0.3, 2)
     states = [problem.solve(z) for z in (5e-5, 1e-4, 1.5e-4)]
     first = problem.stress(states[0]).nodal_stress
     assert "G" not in problem.body1.problem._cache

@@ -171,7 +171,7 @@ def test_two_unequal_spheres_follow_hertz(alpha, e_ratio):
 def test_hollow_spheres_are_softer():
     z = 2.5e-3
     ratios = [sphere_on_plane((0.035, 0.05), t).solve(z).force / float(hz.contact_force(z, 1, E_PLANE))
-              for t in (None, 0.4, 0.2)]
+              for t in (1.0, 0.4, 0.2)]
     assert ratios[0] > ratios[1] > ratios[2]
     # the softening is the shell's, not the mesh's: the same with twice the elements per a_c
     fine = sphere_on_plane((0.035, 0.05), 0.4, elements_per_contact=16).solve(z).force
@@ -204,7 +204,7 @@ def test_contact_leaving_the_candidate_zone_is_refused(plane_001):
         plane_001.solve(0.05**2)
 
 
-@pytest.mark.parametrize("wall", [None, 0.4, 0.05])
+@pytest.mark.parametrize("wall", [1.0, 0.4, 0.05])
 def test_contact_loads_are_never_negative(wall):
     """Wherever the edge falls in its facet (26 edge positions over two facets), no surface
     load is negative, beyond the edge or inside it: the consistent P2 load of a pressure
@@ -213,7 +213,7 @@ def test_contact_loads_are_never_negative(wall):
     edge distributes its pressure with non-negative weights. The total force is still the
     pressure's integral (the weights sum to one), to round-off."""
     problem = sphere_on_plane((0.05,), wall)
-    squeeze = 1.0 if wall is None else 0.8
+    squeeze = 1.0 if wall == 1.0 else 0.8
     for ac in np.linspace(0.035, 0.06, 26):
         st = problem.solve(squeeze * ac**2)
         assert st.method == "edge"

@@ -37,7 +37,7 @@ def study():
 
 
 def test_solid_depths_scale_with_the_contact(study):
-    solids = [c for c in study.cases if c.wall_thickness is None]
+    solids = [c for c in study.cases if c.wall_thickness == 1.0]
     for c in solids:
         if c.contact_radius <= 0.01:
             # half-space: |σ_z| = p0/(1 + ζ²) reaches 10 % at 3 a_c and 1 % at √99 a_c

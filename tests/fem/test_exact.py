@@ -18,7 +18,7 @@ def uniform(x):
 @pytest.mark.parametrize("order", [1, 2])
 @pytest.mark.parametrize("section, support", [("quarter", "compression"), ("half", "inertia")])
 def test_uniform_pressure_is_exact(order, section, support):
-    sphere = sphere_section((0.05,), None, section)
+    sphere = sphere_section((0.05,), 1.0, section)
     sol = HertzProblem(sphere, NU, order, support).solve_pressure(uniform)
     sr, sz, st, trz = sol.nodal_stress
     # Round-off only: the graded stiffness matrix (element sizes 6e-3 to 9e-2, one pinned

@@ -24,7 +24,7 @@ NU = 0.3
 @pytest.fixture(scope="module")
 def small_strain():
     """A solid sphere pressed to a_c/a ≈ 0.014 … 0.11, with the linear contact on its mesh."""
-    problem = sphere_against_plane((0.015, 0.04, 0.1), None, NU)
+    problem = sphere_against_plane((0.015, 0.04, 0.1), 1.0, NU)
     path = problem.solve(np.geomspace(2e-4, 0.012, 6))
     linear = ContactProblem(ContactBody(problem.sphere, 1.0, 1.0, NU, 2), candidate_radius=0.2)
     return problem, path, [linear.solve(path.levels[i].approach) for i in path.targets]
@@ -87,7 +87,7 @@ def test_solid_sphere_between_platens_follows_tatara_not_hertz():
     within 2.5 % of Tatara's finite-sphere law (measured 1.0–2.0 % below it, the same on
     a_c/4 and a_c/8 elements), while it leaves Hertz by 12 % at δ/a = 0.1 and 26 % at 0.3
     (a finite sphere is stiffer); the contact radius grows past Hertz's √z too."""
-    problem = sphere_against_plane((0.06, 0.15, 0.4), None, NU, elements_per_contact=4)
+    problem = sphere_against_plane((0.06, 0.15, 0.4), 1.0, NU, elements_per_contact=4)
     path = problem.solve(np.array([0.005, 0.02, 0.05, 0.1, 0.15]), fields=False)
     levels = [path.levels[i] for i in path.targets]
     for lv in levels:
@@ -109,7 +109,7 @@ def test_contact_converges_with_the_mesh():
     from powderbreak.fem.finite_contact import PlaneContact
     from powderbreak.fem.hyperelastic import neo_hookean
     from powderbreak.fem.meshes import refine_uniformly, sphere_section
-    base = sphere_section((0.1, 0.3), None, "quarter", elements_per_contact=2, max_size=0.2)
+    base = sphere_section((0.1, 0.3), 1.0, "quarter", elements_per_contact=2, max_size=0.2)
     values = []
     for k in range(3):
         problem = PlaneContact(refine_uniformly(base, k) if k else base, neo_hookean(1.0, NU))
@@ -143,7 +143,7 @@ def test_the_mixed_form_presses_a_nearly_incompressible_sphere():
     asserted 2–8 %)."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        problem = sphere_against_plane((0.1,), None, 0.49, elements_per_contact=4)
+        problem = sphere_against_plane((0.1,), 1.0, 0.49, elements_per_contact=4)
     assert problem.body.formulation == "mixed"
     path = problem.solve([0.01], fields=False)
     lv = path.levels[path.targets[0]]
@@ -228,7 +228,7 @@ def test_the_node_wise_peak_pressure_is_the_edge_resolved_one(order, tolerance):
     sphere at z = 0.01 a it is the edge-resolved p0 within 2 % (P2, measured −1.0 %) and 5 %
     (P1, measured +3.8 %; one facet's share alone doubles it)."""
     from powderbreak.fem.newton import continuation
-    problem = sphere_against_plane((0.05, 0.15), None, NU, order=order, elements_per_contact=6)
+    problem = sphere_against_plane((0.05, 0.15), 1.0, NU, order=order, elements_per_contact=6)
     steps = []
     continuation(problem.body, problem.constraints, [0.01], on_step=steps.append)
     step = steps[-1]
@@ -247,7 +247,7 @@ def test_a_finite_strain_path_in_si():
     3 × 8 the energies (to 1e-12: one nondimensional path serves both)."""
     from powderbreak.errors import ParameterError
     from powderbreak.fem.finite_contact import contact_scale
-    path = sphere_against_plane((0.2, 0.4), None, NU, elements_per_contact=3).solve(
+    path = sphere_against_plane((0.2, 0.4), 1.0, NU, elements_per_contact=3).solve(
         [0.02, 0.05], fields=False)
     a, e = 1e-4, 2e8
     si = path.in_si(a, e)

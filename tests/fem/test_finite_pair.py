@@ -32,7 +32,7 @@ def test_an_equal_pair_is_a_sphere_against_its_plane_of_symmetry():
     radii = (0.05, 0.15)
     pair = two_spheres_finite(radii, 1.0, elements_per_contact=6).solve([0.004, 0.02],
                                                                         fields=False)
-    plane = sphere_against_plane(radii, None, NU, elements_per_contact=6).solve(
+    plane = sphere_against_plane(radii, 1.0, NU, elements_per_contact=6).solve(
         [0.002, 0.01], fields=False)
     for z in (0.004, 0.02):
         a, b = _at(pair, z), _at(plane, z / 2)

@@ -12,7 +12,7 @@ from powderbreak.fem.meshes import sphere_section
 from powderbreak.fem.stress import smooth_peak
 
 
-def solve(ac, nu=0.3, wall=None, support="inertia", order=2, **mesh):
+def solve(ac, nu=0.3, wall=1.0, support="inertia", order=2, **mesh):
     section = "half" if support == "inertia" else "quarter"
     return HertzProblem(sphere_section((ac,), wall, section, **mesh), nu, order, support).solve(ac)
 
@@ -93,8 +93,8 @@ def test_inertia_and_compression_agree_near_a_small_contact(small):
 
 
 def test_si_results_are_independent_of_modulus_and_size():
-    a = solve_hertz_loading(5e-5, 5e-7, 5e5, 3e9, 0.3)
-    b = solve_hertz_loading(1e-3, 1e-5, 1.0, 1e6, 0.3)
+    a = solve_hertz_loading(5e-5, 5e-7, 5e5, 3e9, 0.3, 5e-5)        # solid: t = a
+    b = solve_hertz_loading(1e-3, 1e-5, 1.0, 1e6, 0.3, 1e-3)
     assert a[1]["stress"] == 5e5 and b[1]["length"] == 1e-3
     np.testing.assert_allclose(a[0].nondimensional.nodal_stress, b[0].nondimensional.nodal_stress,
                                atol=1e-12)
@@ -117,7 +117,7 @@ def test_load_case_from_the_pair_and_force():
     mat = Material(3e9, 0.3, 5e5, 300.0)
     ac, p0 = hertz_load_case(5e-5, 5e-5, 1e-3, mat)
     assert exact_force(ac, p0) == pytest.approx(1e-3, rel=1e-12)     # (5.2) round trip
-    sol, scale = solve_hertz_loading(5e-5, ac, p0, mat.young_modulus, mat.poisson_ratio)
+    sol, scale = solve_hertz_loading(5e-5, ac, p0, mat.young_modulus, mat.poisson_ratio, 5e-5)
     assert sol.force == pytest.approx(1e-3, rel=1e-4)                      # N
     assert sol.nondimensional.force * scale["force"] == sol.force
 
@@ -136,7 +136,7 @@ def test_near_incompressible():
     ν = 0.45, which does not lock and converges at first order near the contact."""
     with pytest.raises(ParameterError, match="poisson_ratio = 0.49 with element_order = 1"):
         solve(0.01, nu=0.49, order=1)
-    sphere = sphere_section((0.01,), None, "half")
+    sphere = sphere_section((0.01,), 1.0, "half")
     with pytest.raises(ParameterError, match=r"allowed ν ≤ 0.49 for P2"):
         HertzProblem(sphere, 0.499, formulation="displacement")
     with pytest.warns(ValidityWarning, match="elements_per_contact ≥ 16"):
@@ -152,7 +152,7 @@ def test_near_incompressible():
 
 
 def test_projected_formulation_is_exact_for_uniform_pressure():
-    sol = HertzProblem(sphere_section((0.05,), None, "quarter"), 0.499, 2, "compression"
+    sol = HertzProblem(sphere_section((0.05,), 1.0, "quarter"), 0.499, 2, "compression"
                        ).solve_pressure(lambda x: np.ones_like(x[0]))
     np.testing.assert_allclose(sol.nodal_stress[:3], -1.0, atol=1e-8)
 
@@ -171,7 +171,7 @@ def test_thin_wall():
 
 
 def test_unresolved_or_mismatched_requests_are_refused():
-    sphere = sphere_section((0.05,), None, "half")
+    sphere = sphere_section((0.05,), 1.0, "half")
     problem = HertzProblem(sphere, 0.3)
     with pytest.raises(ParameterError, match="not resolved by this mesh"):
         problem.solve(1e-3)

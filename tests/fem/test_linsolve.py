@@ -91,7 +91,7 @@ def test_a_keyed_factor_solves_as_the_minimum_degree_one():
     from powderbreak.fem.hertz_loading import HertzProblem
     from powderbreak.fem.linsolve import factorize, vertex_elimination_keys
     from powderbreak.fem.meshes import sphere_section
-    problem = HertzProblem(sphere_section((0.02,), None, elements_per_contact=4), 0.3, 2,
+    problem = HertzProblem(sphere_section((0.02,), 1.0, elements_per_contact=4), 0.3, 2,
                            "inertia")
     k = problem.K[problem.free][:, problem.free]
     b = np.random.default_rng(3).standard_normal((k.shape[0], 2))

@@ -7,7 +7,7 @@ from powderbreak.errors import ParameterError
 from powderbreak.fem.meshes import (MAX_ELEMENTS, pole_element_size, read_mesh, refine_uniformly,
                                     sphere_section, tag_boundaries, write_mesh)
 
-CASES = [((1e-4,), None, "half"), ((0.05,), None, "quarter"), ((0.3,), None, "half"),
+CASES = [((1e-4,), 1.0, "half"), ((0.05,), 1.0, "quarter"), ((0.3,), 1.0, "half"),
          ((0.01, 0.05), 0.4, "half"), ((0.002,), 0.02, "quarter")]
 
 
@@ -121,7 +121,7 @@ def test_built_meshes_are_kept_in_the_run_s_cache_or_nowhere(tmp_path):
     assert not (tmp_path / "off").exists() or not list((tmp_path / "off").iterdir())
 
 
-@pytest.mark.parametrize("wall", [None, 0.05])
+@pytest.mark.parametrize("wall", [1.0, 0.05])
 def test_boundary_vertices_are_skfem_s_boundary_nodes(wall):
     from powderbreak.fem.meshes import boundary_vertices, build_sphere_section
     mesh = build_sphere_section((0.02, 0.1), wall, elements_per_contact=4).mesh
@@ -156,7 +156,7 @@ def test_trimesh_saves_through_skfem(tmp_path):
     from skfem import MeshTri1
 
     from powderbreak.fem.meshes import build_sphere_section
-    mesh = build_sphere_section((0.05,), None, elements_per_contact=2).mesh
+    mesh = build_sphere_section((0.05,), 1.0, elements_per_contact=2).mesh
     mesh.save(tmp_path / "section.vtk")
     back = MeshTri1.load(tmp_path / "section.vtk")
     np.testing.assert_allclose(back.p, mesh.p)

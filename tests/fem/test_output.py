@@ -18,7 +18,7 @@ A, E, NU, AC = 5e-5, 1e7, 0.3, 0.1
 
 @pytest.fixture(scope="module", params=[1, 2], ids=["P1", "P2"])
 def written(request):
-    mesh = sphere_section((AC,), None, SUPPORTS["inertia"], elements_per_contact=4)
+    mesh = sphere_section((AC,), 1.0, SUPPORTS["inertia"], elements_per_contact=4)
     sol = HertzProblem(mesh, NU, request.param, "inertia").solve(AC)
     scales = hertz_scales(A, AC, E, NU)
     content = vtu_bytes(sol, **scales)
@@ -107,7 +107,7 @@ def test_boundaries_are_named(written):
 
 
 def test_bad_scale_is_refused():
-    mesh = sphere_section((AC,), None, SUPPORTS["inertia"], elements_per_contact=2)
+    mesh = sphere_section((AC,), 1.0, SUPPORTS["inertia"], elements_per_contact=2)
     sol = HertzProblem(mesh, NU, 1, "inertia").solve(AC)
     with pytest.raises(ValueError, match="stress scale = 0"):
         vtu_bytes(sol, length=A, stress=0.0, displacement=1.0)
@@ -119,7 +119,7 @@ def test_a_finite_strain_field_is_written_on_the_deformed_configuration():
     solution's, the field data says the configuration is the deformed one; the pole has
     moved down by the approach (it lies on the plane)."""
     from powderbreak.fem.finite_contact import sphere_against_plane
-    problem = sphere_against_plane((0.2, 0.4), None, NU, elements_per_contact=3)
+    problem = sphere_against_plane((0.2, 0.4), 1.0, NU, elements_per_contact=3)
     path = problem.solve([0.05], fields=False)
     level = path.levels[path.targets[0]]
     content = problem.vtu_bytes(level, radius=A, young_modulus=E)

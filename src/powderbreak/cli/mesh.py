@@ -12,7 +12,8 @@ def add_parser(sub):
     p = sub.add_parser("mesh", help="write a graded sphere-section mesh for scenes to use")
     p.add_argument("--contact-radius", type=float, action="append", required=True,
                    metavar="AC", help="a_c/a the mesh must resolve (repeat for several)")
-    p.add_argument("--wall", type=float, metavar="T", help="t/a of a hollow sphere")
+    p.add_argument("--wall", type=float, default=1.0, metavar="T",
+                   help="t/a of the wall, in (0, 1] (default 1: a solid sphere)")
     p.add_argument("--section", choices=("half", "quarter"), default="half",
                    help="half section (one contact, inertia) or quarter (two opposite contacts)")
     p.add_argument("--elements-per-contact", type=float, default=8.0,
@@ -24,7 +25,7 @@ def add_parser(sub):
 def execute(args) -> int:
     from ..errors import OutputError
     from ..fem.meshes import mesh_format, sphere_section, write_mesh
-    kind = "solid" if args.wall is None else f"hollow_t{args.wall:g}"
+    kind = "solid" if args.wall >= 1.0 else f"hollow_t{args.wall:g}"
     ac = "_".join(f"{x:g}" for x in args.contact_radius)
     path = Path(args.out) if args.out else Path("meshes") / f"{kind}_{args.section}_ac{ac}.vtu"
     if path.is_dir():

@@ -292,7 +292,7 @@ def compression_path(wall_thickness, poisson=0.3, displacements=DEFAULT_DISPLACE
     d = np.asarray(displacements, float)
     z = d / 2
     radii = tuple(np.geomspace(0.7 * np.sqrt(z.min()), 0.5, CURVE_RADII))
-    wall = None if wall_thickness >= 1.0 else wall_thickness
+    wall = min(wall_thickness, 1.0)          # t/a = 1: the solid sphere
     problem = sphere_against_plane(radii, wall, poisson, order=order,
                                    elements_per_contact=CURVE_ELEMENTS)
     with warnings.catch_warnings():

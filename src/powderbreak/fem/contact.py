@@ -641,7 +641,7 @@ class ContactProblem:
                 for j, s in enumerate(states)]
 
 
-def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,
+def sphere_on_plane(contact_radii, wall_thickness=1.0, poisson=0.3, order=2,
                     candidate_factor=1.6, method="edge", **mesh_options) -> ContactProblem:
     """A sphere (radius 1, E = 1) against a rigid plane, meshed for the given a_c/a range.
 
@@ -650,7 +650,7 @@ def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,
     contact_radii : float or sequence of float
         Contact radii a_c/a (–) the mesh is graded for.
     wall_thickness : float, optional
-        t/a (–) of a hollow sphere; ``None`` for a solid one.
+        t/a (–) in (0, 1]: 1 (the default) for a solid sphere.
     poisson : float, optional
         Poisson's ratio ν (–).
     order : int, optional
@@ -675,7 +675,7 @@ def sphere_on_plane(contact_radii, wall_thickness=None, poisson=0.3, order=2,
 
 
 def two_spheres(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=(0.3, 0.3),
-                walls=(None, None), order=2, candidate_factor=1.6, method="edge",
+                walls=(1.0, 1.0), order=2, candidate_factor=1.6, method="edge",
                 **mesh_options):
     """Sphere 1 (radius 1, E = 1) against sphere 2 (radius α/a, modulus E2/E1), coaxial.
 
@@ -690,7 +690,7 @@ def two_spheres(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=(0.3
     poisson : tuple of float, optional
         Poisson's ratios (ν1, ν2) (–).
     walls : tuple, optional
-        (t1/a, t2/α) (–) of hollow spheres; ``None`` for a solid one.
+        (t1/a, t2/α) (–), each in (0, 1]: 1 for a solid sphere.
     order : int, optional
         Element order, 1 or 2.
     candidate_factor : float, optional
@@ -711,6 +711,6 @@ def two_spheres(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=(0.3
     b1 = ContactBody(sphere_section(radii, walls[0], "quarter", **mesh_options), 1.0, 1.0,
                      poisson[0], order)
     b2 = ContactBody(sphere_section(tuple(x / alpha for x in radii),
-                                    None if walls[1] is None else walls[1], "quarter",
+                                    walls[1], "quarter",
                                     **mesh_options), alpha, modulus_ratio, poisson[1], order)
     return ContactProblem(b1, b2, candidate_radius=candidate_factor * max(radii), method=method)

@@ -248,7 +248,7 @@ def _curve(args):
     a_star = 1.0 / (1.0 + q)
     ac, z = _ladder(strengths, a_star)
     radii = tuple(np.geomspace(0.6 * ac.min(), 2.0 * ac.max(), 6))
-    wall = None if t >= 1.0 else t
+    wall = min(t, 1.0)          # t/a = 1: the solid sphere
     if abs(q - 1.0) < 1e-12:
         problem = sphere_on_plane(radii, wall, poisson, order, candidate_factor=CANDIDATE_FACTOR)
         z = z * a_star           # the plane problem's approach is half the mutual one
@@ -275,7 +275,7 @@ def _finite_curve(t, strengths, poisson, order, fields, ratio=1.0):
     first = 0.6 * float(ac.min())
     top = 4.0 * FINITE_APPROACH * a_star              # mutual approach: a_c ≈ a* at the end
     radii = tuple(np.geomspace(first, min(np.sqrt(a_star * top), 0.5), FINITE_DESIGN_RADII))
-    wall = None if t >= 1.0 else t
+    wall = min(t, 1.0)          # t/a = 1: the solid sphere
     z = np.geomspace(first**2 / a_star, top, FINITE_LEVELS)
     if abs(ratio - 1.0) > 1e-12:
         from .finite_pair import two_spheres_finite

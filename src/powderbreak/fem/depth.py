@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import ValidityWarning
 from .hertz_loading import SUPPORTS, HertzProblem
 from .meshes import sphere_section
+from .table_axes import SOLID, is_solid
 from .stress import MEASURES, Tension, fall_depth, first_crossing, largest_tension, measure
 
 THRESHOLDS = (0.1, 0.01)
@@ -32,8 +33,8 @@ class DepthCase:
 
     Attributes
     ----------
-    wall_thickness : float or None
-        t/a (–); ``None`` for the solid sphere.
+    wall_thickness : float
+        t/a (–); 1 for the solid sphere.
     contact_radius : float
         a_c/a (–).
     depths : dict
@@ -45,7 +46,7 @@ class DepthCase:
         The largest σ1 (over p0) and its place.
     """
 
-    wall_thickness: float | None
+    wall_thickness: float
     contact_radius: float
     depths: dict
     difference: float
@@ -53,11 +54,11 @@ class DepthCase:
 
     @property
     def contact_over_thickness(self) -> float:
-        return self.contact_radius / (self.wall_thickness or 1.0)
+        return self.contact_radius / self.wall_thickness
 
     def depth_ratio(self, which="von_mises", threshold=0.01) -> float:
         """depth / t (for the solid sphere: depth / a)."""
-        return self.depths[which][threshold] / (self.wall_thickness or 1.0)
+        return self.depths[which][threshold] / self.wall_thickness
 
 
 @dataclass(frozen=True)
@@ -83,14 +84,15 @@ class DepthStudy:
     n_dofs: dict = field(default_factory=dict)
 
     def walls(self) -> list[float]:
-        return sorted({c.wall_thickness for c in self.cases if c.wall_thickness}, reverse=True)
+        return sorted({c.wall_thickness for c in self.cases if not is_solid(c.wall_thickness)},
+                      reverse=True)
 
     def for_wall(self, t) -> list[DepthCase]:
         return sorted((c for c in self.cases if c.wall_thickness == t),
                       key=lambda c: c.contact_radius)
 
     def solid(self, contact_radius) -> DepthCase:
-        return next(c for c in self.cases if c.wall_thickness is None
+        return next(c for c in self.cases if is_solid(c.wall_thickness)
                     and np.isclose(c.contact_radius, contact_radius, rtol=1e-12))
 
 
@@ -174,14 +176,14 @@ def run_depth_study(walls=(0.4, 0.2, 0.1, 0.05, 0.02), contact_over_thickness=(0
     cases, n_dofs = [], {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ValidityWarning)   # a_c/a > 0.1 is reported in the table
-        solid = HertzProblem(sphere_section(all_ac, None, section, **mesh_options), poisson,
+        solid = HertzProblem(sphere_section(all_ac, SOLID, section, **mesh_options), poisson,
                              order, support)
         n_dofs["solid"] = solid.n_dofs
         solid_solutions = {}
         for ac in progress(all_ac, desc="depth check: solid sphere", unit="load"):
             sol = solid.solve(ac)
             solid_solutions[ac] = sol
-            cases.append(DepthCase(None, ac, _axis_depths(sol, min(1.0, 40 * ac)), 0.0,
+            cases.append(DepthCase(SOLID, ac, _axis_depths(sol, min(1.0, 40 * ac)), 0.0,
                                    largest_tension(sol)))
         for t in progress(walls, desc="depth check: hollow spheres", unit="wall"):
             problem = HertzProblem(sphere_section(loads[t], t, section, **mesh_options), poisson,

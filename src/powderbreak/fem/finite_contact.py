@@ -695,7 +695,7 @@ def _ring_onset(problem, disc: Step, ring: Step, rtol, stats, halvings=6) -> lis
     return [disc, ring]
 
 
-def sphere_against_plane(contact_radii, wall_thickness=None, poisson=0.3, *,
+def sphere_against_plane(contact_radii, wall_thickness=1.0, poisson=0.3, *,
                          material="neo_hookean", order=2, formulation="auto",
                          material_options=None, **mesh_options) -> PlaneContact:
     """A sphere (radius 1, E = 1), solid or hollow, against a rigid plane at finite strain.
@@ -705,7 +705,7 @@ def sphere_against_plane(contact_radii, wall_thickness=None, poisson=0.3, *,
     contact_radii : float or sequence of float
         Contact radii a_c/a (–) the mesh is graded for (as in the linear models).
     wall_thickness : float, optional
-        t/a (–) of a hollow sphere; ``None`` for a solid one.
+        t/a (–) in (0, 1]: 1 (the default) for a solid sphere.
     poisson : float, optional
         Poisson's ratio ν (–) of the linearisation.
     material : str, optional

@@ -373,7 +373,7 @@ def _facet_shape(t, order, derivative=False):
 
 
 def two_spheres_finite(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poisson=0.3,
-                       walls=(None, None), *, order=2, candidate_factor=1.6,
+                       walls=(1.0, 1.0), *, order=2, candidate_factor=1.6,
                        material="neo_hookean", **mesh_options) -> SpherePair:
     """Sphere 1 (radius 1, E = 1) against sphere 2 (radius α/a, modulus E2/E1), coaxial, at
     finite strain (module docstring).
@@ -389,7 +389,7 @@ def two_spheres_finite(contact_radii, radius_ratio=1.0, modulus_ratio=1.0, poiss
     poisson : float, optional
         Poisson's ratio ν (–) of both.
     walls : tuple, optional
-        (t1/a, t2/α) (–) of hollow spheres; ``None`` for a solid one.
+        (t1/a, t2/α) (–), each in (0, 1]: 1 for a solid sphere.
     order : int, optional
         Element order, 1 or 2.
     candidate_factor : float, optional

@@ -430,10 +430,10 @@ def hertz_load_case(radius_1, radius_2, force, material_1, material_2=None):
 
 
 def solve_hertz_loading(outer_radius, contact_radius, peak_pressure, young_modulus,
-                        poisson_ratio, wall_thickness=None, *, support="inertia",
+                        poisson_ratio, wall_thickness, *, support="inertia",
                         element_order=2, mesh: SphereMesh | None = None, **mesh_options):
-    """SI entry point: a sphere of ``outer_radius`` (m), hollow with ``wall_thickness`` (m)
-    or solid (``None``), under the Hertz pressure of ``contact_radius`` (m) and
+    """SI entry point: a sphere of ``outer_radius`` (m) with a wall of ``wall_thickness`` (m;
+    the outer radius for a solid sphere), under the Hertz pressure of ``contact_radius`` (m) and
     ``peak_pressure`` (Pa). Returns (solution, scale): the solution in SI
     (:class:`SISolution`: points in m, stresses in Pa, force in N, energy in J; its
     ``nondimensional`` part is the solver's) and the factors between the two: stress p0 (Pa),
@@ -451,8 +451,8 @@ def solve_hertz_loading(outer_radius, contact_radius, peak_pressure, young_modul
         Young's modulus E (Pa).
     poisson_ratio : float
         Poisson's ratio ν (–).
-    wall_thickness : float, optional
-        Wall thickness t (m) of a hollow sphere; ``None`` for a solid one.
+    wall_thickness : float
+        Wall thickness t (m), in (0, a]: t = a for a solid sphere.
     support : str, optional
         "inertia" (one contact balanced by inertia) or "compression" (two opposite contacts).
     element_order : int, optional
@@ -473,7 +473,14 @@ def solve_hertz_loading(outer_radius, contact_radius, peak_pressure, young_modul
     a = check_positive("outer_radius", outer_radius)
     check_positive("peak_pressure", peak_pressure)
     check_positive("young_modulus", young_modulus)
-    t = None if wall_thickness is None else check_positive("wall_thickness", wall_thickness) / a
+    if wall_thickness is None:
+        raise ParameterError("wall_thickness = None: a wall thickness is a number (m); a solid "
+                             f"sphere has t = outer_radius = {a:g} m")
+    t = check_positive("wall_thickness", wall_thickness) / a
+    if t > 1 + 1e-12:
+        raise ParameterError(f"wall_thickness = {wall_thickness:g} m: above the outer radius "
+                             f"{a:g} m (t = a is the solid sphere)")
+    t = min(t, 1.0)
     ac = check_positive("contact_radius", contact_radius) / a
     if mesh is None:
         mesh = sphere_section((ac,), t, SUPPORTS[support], **mesh_options)

@@ -40,6 +40,7 @@ import numpy as np
 
 from ..cache import Memo
 from ..errors import ParameterError
+from .table_axes import is_solid, wall_ratio
 from .._validate import check_choice, check_positive, check_real
 
 SECTIONS = ("half", "quarter")
@@ -264,7 +265,7 @@ def tag_boundaries(mesh, inner, section, contact_radius):
     return mesh.with_boundaries(tags)
 
 
-def sphere_section(contact_radii, wall_thickness=None, section="half", *,
+def sphere_section(contact_radii, wall_thickness=1.0, section="half", *,
                    elements_per_contact=8, growth=0.5, fine_zone=3.0, max_size=0.09,
                    wall_elements=4) -> SphereMesh:
     """Build a graded meridian section of a sphere of outer radius 1 (see
@@ -277,7 +278,7 @@ def sphere_section(contact_radii, wall_thickness=None, section="half", *,
     contact_radii : float or sequence of float
         a_c/a values (–), each in [1e-5, 0.5], the mesh must resolve.
     wall_thickness : float, optional
-        t/a (–) in (0, 1) for a hollow sphere; ``None`` for a solid one.
+        t/a (–) in (0, 1]: 1 (the default) for a solid sphere.
     section : str, optional
         'half' (one contact, inertia) or 'quarter' (two opposite contacts).
     elements_per_contact : float, optional
@@ -297,7 +298,7 @@ def sphere_section(contact_radii, wall_thickness=None, section="half", *,
         The tagged section (nondimensional, outer radius 1).
     """
     key = (tuple(float(x) for x in np.atleast_1d(contact_radii)),
-           None if wall_thickness is None else float(wall_thickness), section,
+           wall_ratio(wall_thickness), section,
            float(elements_per_contact), float(growth), float(fine_zone), float(max_size),
            int(wall_elements))
     return MESHES.get(key, lambda: _cached_build(key))
@@ -325,7 +326,7 @@ def _cached_build(key):
     return mesh
 
 
-def build_sphere_section(contact_radii, wall_thickness=None, section="half", *,
+def build_sphere_section(contact_radii, wall_thickness=1.0, section="half", *,
                          elements_per_contact=8, growth=0.5, fine_zone=3.0, max_size=0.09,
                          wall_elements=4) -> SphereMesh:
     """Build a graded meridian section of a sphere of outer radius 1.
@@ -335,7 +336,7 @@ def build_sphere_section(contact_radii, wall_thickness=None, section="half", *,
     contact_radii : float or sequence of float
         a_c/a values (–), each in [1e-5, 0.5], the mesh must resolve.
     wall_thickness : float, optional
-        t/a (–) in (0, 1) for a hollow sphere; ``None`` for a solid one.
+        t/a (–) in (0, 1]: 1 (the default) for a solid sphere.
     section : str, optional
         'half' (one contact, inertia) or 'quarter' (two opposite contacts).
     elements_per_contact : float, optional
@@ -360,14 +361,15 @@ def build_sphere_section(contact_radii, wall_thickness=None, section="half", *,
                   for ac in np.atleast_1d(contact_radii))
     if not radii:
         raise ParameterError("contact_radii: give at least one a_c/a")
-    t = 1.0 if wall_thickness is None else check_real("wall_thickness (t/a)", wall_thickness,
-                                                       lower=0.0, upper=1.0)
-    inner = 0.0 if wall_thickness is None else 1.0 - t
+    t = wall_ratio(wall_thickness)
+    hollow = not is_solid(t)
+    t = t if hollow else 1.0
+    inner = 1.0 - t if hollow else 0.0
     check_positive("elements_per_contact", elements_per_contact)
     check_real("growth", growth, lower=0.0, upper=1.0, upper_open=False)
-    if wall_thickness is not None and wall_elements < 2:
+    if hollow and wall_elements < 2:
         raise ParameterError(f"wall_elements = {wall_elements!r}: allowed 2 or more")
-    wall_size = t / wall_elements if wall_thickness is not None else np.inf
+    wall_size = t / wall_elements if hollow else np.inf
     with _quiet_skfem():
         mesh = _coarse_mesh(inner, section, min(max_size, 0.25, 2 * wall_size))
         mesh = _project_boundary(mesh, inner)

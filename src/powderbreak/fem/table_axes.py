@@ -3,8 +3,8 @@
 without importing the finite elements (numpy only here).
 
 A solid sphere is t/a = 1 on the wall axis: its wall is the whole radius. That is the one
-convention of the package wherever a wall thickness is a number (t/a, or t = a in m); the
-finite-element builders take ``wall_thickness=None`` for "no cavity", the same sphere.
+convention of the package: every wall thickness is a number, t/a (or t = a in m) for a solid
+sphere, in the parameters, the tables and the finite elements alike (:func:`wall_ratio`).
 """
 
 import numpy as np
@@ -22,7 +22,18 @@ FINITE_STRENGTHS = tuple(np.geomspace(5e-3, 0.5, 11))
 SOLID = 1.0
 
 
-def cavity(wall_thickness_ratio: float) -> float | None:
-    """The finite-element builders' wall argument for t/a: ``None`` (no cavity) for the solid
-    sphere (t/a ≥ 1), else t/a."""
-    return None if wall_thickness_ratio >= SOLID else float(wall_thickness_ratio)
+def wall_ratio(value, name: str = "wall_thickness (t/a)") -> float:
+    """t/a (–) checked: a number in (0, 1], 1 for a solid sphere; ``None`` (an old spelling of
+    "solid") is refused with the number to give."""
+    from .._validate import check_real
+    from ..errors import ParameterError
+    if value is None:
+        raise ParameterError(f"{name} = None: a wall thickness is a number; a solid sphere "
+                             f"is t/a = {SOLID:g} (its wall is the whole radius)")
+    return float(check_real(name, value, lower=0.0, upper=SOLID, lower_open=True,
+                            upper_open=False))
+
+
+def is_solid(wall_thickness_ratio: float) -> bool:
+    """Whether t/a is the solid sphere's."""
+    return wall_thickness_ratio >= SOLID

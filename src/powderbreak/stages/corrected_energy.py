@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import hertz as hz
 from ..fem.table_axes import (DEFAULT_STRENGTHS, DEFAULT_WALLS, FINITE_STRENGTHS, LINEAR_LIMIT,
-                              cavity)
+                              SOLID, is_solid)
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
 from ..pipeline.questions import CRITICAL_ENERGY
 from ._registry import STAGES
@@ -48,8 +48,7 @@ class _Computed:
 
 def _profile_walls(wall):
     """The walls of the profile figure: the solid, the scene's (if hollow) and t/a = 0.02."""
-    return [None] + sorted({w for w in (cavity(wall), 0.02) if w},
-                           reverse=True)
+    return [SOLID] + sorted({w for w in (wall, 0.02) if not is_solid(w)}, reverse=True)
 
 
 def compute(ctx) -> _Computed:
@@ -83,7 +82,7 @@ def compute(ctx) -> _Computed:
         if o.write_vtu:
             # contact solutions are in units of a (lengths, displacements) and of the
             # particle's own modulus (stresses)
-            name = "solid" if t is None else f"hollow_t{t:g}"
+            name = "solid" if is_solid(t) else f"hollow_t{t:g}"
             files[f"contact_{name}_ac{ac:g}.vtu"] = vtu_bytes(
                 sol, length=o.field_radius, stress=mat.contact_modulus,
                 displacement=o.field_radius)
@@ -98,11 +97,11 @@ def _finite_field(wall, s, mat, o) -> dict:
     from ..fem.finite_contact import sphere_against_plane
     z = (np.pi * s / 4) ** 2
     problem = sphere_against_plane((0.5 * np.sqrt(z), 1.2 * np.sqrt(z)),
-                                   cavity(wall), mat.poisson_ratio,
+                                   wall, mat.poisson_ratio,
                                    order=o.element_order, elements_per_contact=4.0)
     path = problem.solve([z], fields=False, partial=True)
     level = path.levels[-1]
-    name = "solid" if cavity(wall) is None else f"hollow_t{wall:g}"
+    name = "solid" if is_solid(wall) else f"hollow_t{wall:g}"
     return {f"contact_finite_{name}_z{level.approach:.3g}.vtu": problem.vtu_bytes(
         level, radius=o.field_radius, young_modulus=mat.contact_modulus)}
 
@@ -237,7 +236,7 @@ def deviation_note(table, t) -> str:
 def failure_start_note(t, info, ac) -> str:
     """The note 'Where failure starts, <wall>, a_c/a = …: pressure at r = … a_c, depth … a_c
     (…); von_mises …; tension …'."""
-    name = "solid" if t is None else f"t/a = {t:g}"
+    name = "solid" if is_solid(t) else f"t/a = {t:g}"
     where = "; ".join(f"{crit} at r = {x[0] / ac:.2f} a_c, depth {x[1] / ac:.2f} a_c"
                       f" ({x[2]})" for crit, x in info["points"].items())
     return f"Where failure starts, {name}, a_c/a = {ac:g}: {where}."
@@ -284,7 +283,7 @@ def _force_figure(table, e_prime):
     fig, ax = new_figure()
     for (t, q), c in table.curves.items():
         if q == 1.0:
-            ax.loglog(c["approach"], c["force"], label="solid" if cavity(t) is None else f"t/a = {t:g}")
+            ax.loglog(c["approach"], c["force"], label="solid" if is_solid(t) else f"t/a = {t:g}")
     z = table.curves[(1.0, 1.0)]["approach"]
     ax.loglog(z, hz.contact_force(z, 1.0, e_prime), "k--", label="Hertz (5.3)")
     ax.set_xlabel("approach z/a (sphere on a rigid plane)")
@@ -301,7 +300,7 @@ def _pressure_figure(profiles, e_prime):
         ach = float(hz.contact_radius(st.force, 1.0, e_prime))
         p0h = float(hz.peak_pressure(st.force, ach))
         ax.plot(st.radii / ach, st.pressure / p0h, "-", lw=1.6,
-                label="solid" if t is None else f"t/a = {t:g}")
+                label="solid" if is_solid(t) else f"t/a = {t:g}")
     x = np.linspace(0, 1, 200)
     ax.plot(x, np.sqrt(1 - x**2), "k--", label="Hertz (5.1)")
     ax.set_xlim(0, 1.2)
@@ -366,7 +365,7 @@ def _failure_start_figure(starts, ac):
         ax.set_xlim(0, 3)
         ax.set_ylim(3, 0)
         ax.set_aspect("equal")
-        ax.set_title("solid" if t is None else f"t/a = {t:g}", fontsize=9)
+        ax.set_title("solid" if is_solid(t) else f"t/a = {t:g}", fontsize=9)
         ax.set_xlabel("r/a_c")
     axes[0].set_ylabel("depth/a_c")
     # the legend under the panels, off every field

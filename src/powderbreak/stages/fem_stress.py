@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import hertz as hz
+from ..fem.table_axes import SOLID, is_solid
 from ..errors import ParameterError
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
 from ._registry import STAGES
@@ -36,7 +37,7 @@ class FemStressOptions:
 class FemStressCase:
     """Axis profile and map data of one structure (lengths over a, stresses over p0)."""
 
-    wall_thickness: float | None
+    wall_thickness: float           # t/a; 1: the solid sphere
     depth: np.ndarray
     axis: hz.AxisymmetricStress
     map_points: np.ndarray          # (2, n) vertices near the contact
@@ -47,7 +48,7 @@ class FemStressCase:
 
 def _mesh_for(o, t, section, ac):
     from ..fem.meshes import read_mesh, sphere_section
-    if t is None and o.mesh_file:
+    if is_solid(t) and o.mesh_file:
         mesh = read_mesh(Path(o.mesh_file))     # absolute: the scene resolved it
         if mesh.section != section or mesh.hollow:
             raise ParameterError(f"fem_stress.mesh_file = {o.mesh_file!r}: a solid {section} "
@@ -64,20 +65,20 @@ def run(ctx) -> StageResult:
     ac, section = o.contact_radius, SUPPORTS[o.support]
     res = StageResult()
     cases = []
-    walls = (None, *o.wall_thickness_ratios)
+    walls = (SOLID, *o.wall_thickness_ratios)
     for t in ctx.progress(walls, desc="fem_stress", unit="sphere"):
         problem = HertzProblem(_mesh_for(o, t, section, ac), nu, o.element_order, o.support)
         sol = problem.solve(ac)
-        depth = np.linspace(0.0, min(1.0 if t is None else t * (1 - 1e-6), 10 * ac), 401)
+        depth = np.linspace(0.0, min(1.0 if is_solid(t) else t * (1 - 1e-6), 10 * ac), 401)
         points, tri, vm = sol.contact_map(3 * ac)   # the figure window
         cases.append(FemStressCase(t, depth, sol.axis_stress(depth), points, vm, tri,
                                    problem.n_dofs))
-        name = "solid" if t is None else f"hollow_t{t:g}"
+        name = "solid" if is_solid(t) else f"hollow_t{t:g}"
         tension = largest_tension(sol)
         res.quantities[f"{name}_max_tension"] = Quantity(
             tension.value, "p0", f"largest σ1 over p0, {name}, at the {tension.place}")
         res.quantities[f"{name}_unknowns"] = Quantity(problem.n_dofs, "–", f"unknowns, {name}")
-        if t is None:
+        if is_solid(t):
             d = np.linspace(0.0, 2.0 * ac, 801)
             value, where = smooth_peak(d, sol.axis_stress(d).max_shear(), 0.25 * ac)
             res.quantities["max_shear"] = Quantity(value, "p0", "max shear on the axis, solid")
@@ -152,7 +153,7 @@ def figures(result, ctx):
         axm.set_xlim(0, 3)
         axm.set_ylim(3, 0)
         axm.set_aspect("equal")
-        axm.set_title("solid" if c.wall_thickness is None else f"hollow t/a = {c.wall_thickness:g}",
+        axm.set_title("solid" if is_solid(c.wall_thickness) else f"hollow t/a = {c.wall_thickness:g}",
                       fontsize=9)
         axm.set_xlabel("r/a_c")
     axes[0].set_ylabel("depth/a_c")

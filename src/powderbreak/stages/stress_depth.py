@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import hertz as hz
+from ..fem.table_axes import is_solid
 from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
 from ..pipeline.questions import SOLID_SPHERE
 from ._registry import STAGES
@@ -29,10 +30,10 @@ def compute(ctx):
     """The depth study (fem.depth) over the option walls and the scene's own, and a_c/a of an
     equal pair of the scene's particles when p0 reaches the contact yield stress (hertz)."""
     from ..fem.depth import run_depth_study
-    from ..fem.table_axes import cavity
     o, p = ctx.options, ctx.params
     walls = list(o.walls)
-    own = cavity(p.structure.wall_ratio)        # None: the solid sphere, studied anyway
+    own = p.structure.wall_ratio
+    own = None if is_solid(own) else own        # the solid sphere is studied anyway
     if own is not None and own not in walls:
         walls.append(own)
     study = run_depth_study(tuple(sorted(walls, reverse=True)), o.contact_over_thickness,
@@ -45,7 +46,7 @@ def compute(ctx):
 
 
 def _smallest_solid(study):
-    return min((c for c in study.cases if c.wall_thickness is None),
+    return min((c for c in study.cases if is_solid(c.wall_thickness)),
                key=lambda c: c.contact_radius)
 
 
@@ -59,7 +60,7 @@ def depth_table(study) -> Table:
     for c in study.cases:
         # the solid sphere is the wall as thick as the radius (t = a: no cavity), so that
         # every row has its wall thickness and its ratios over t
-        t = 1.0 if c.wall_thickness is None else c.wall_thickness
+        t = c.wall_thickness
         for key, val in (("wall_thickness", t),
                          ("contact_over_thickness", c.contact_radius / t),
                          ("contact_radius", c.contact_radius),

@@ -43,7 +43,7 @@ def fe_stress(repeats):
     d = np.linspace(0, 2 * ac, 801)
     for n in (2.0, 4.0, 8.0, 16.0):
         def solve():
-            sol = HertzProblem(sphere_section((ac,), None, "half", elements_per_contact=n),
+            sol = HertzProblem(sphere_section((ac,), 1.0, "half", elements_per_contact=n),
                                0.3).solve(ac)
             return sol.problem.n_dofs, smooth_peak(d, sol.axis_stress(d).max_shear(), 0.25 * ac)[0]
         t, (dofs, value) = median_time(solve, repeats)
@@ -63,7 +63,7 @@ def fe_zone(repeats):
     sig_r, sig_z = hz.huber_axis_stress(d, ac, 1.0, 0.3)
     for n in (4.0, 8.0, 16.0, 32.0):
         def solve():
-            sol = HertzProblem(sphere_section((ac,), None, "half", elements_per_contact=n),
+            sol = HertzProblem(sphere_section((ac,), 1.0, "half", elements_per_contact=n),
                                0.3).solve(ac)
             s = sol.axis_stress(d)
             return sol.problem.n_dofs, max(np.abs(s.sigma_r - sig_r).max(),
