@@ -7,18 +7,22 @@ import numpy as np
 import pytest
 
 from powderbreak.pipeline import run_scene
-from powderbreak.scenes import build_variants, load_scene
+from powderbreak.scenes import build_variants, load_scene, with_changes
 from powderbreak.studies.sweep import trend_checks
 
-# the ends and the middle of the published 15–38 m/s: the scene's own report sweeps all five
-# air speeds at three loadings and checks the same trends there (the suite's time is tight)
+# the ends and the middle of the published 15–38 m/s, on 13 of the scene's 25 sizes (the same
+# span): the scene's own report sweeps all five air speeds at three loadings on its own grid
+# and checks the same trends there (the suite's time is tight)
 AIR = [15.0, 25.0, 38.0]
+SIZES = 13
 
 
 @pytest.fixture(scope="module")
 def variants():
     scene = load_scene("plant_air_speed")
     assert scene.parameters.conditions.particle_speed is None          # computed
+    assert scene.sizes.count > SIZES
+    scene = with_changes(scene, {"sizes.count": SIZES}, source="plant_air_speed, 13 sizes")
     runs = [run_scene(v.scene, progress=False)
             for v in build_variants(scene, {"parameters.conditions.air_speed": AIR})]
     return runs
