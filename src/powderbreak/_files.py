@@ -126,7 +126,7 @@ def _record(target) -> None:
         record.append(str(target))
 
 
-def _umask() -> int:
+def current_umask() -> int:
     """The process's umask (read by setting it, and put back at once)."""
     mask = os.umask(0o077)
     os.umask(mask)
@@ -150,7 +150,7 @@ def atomic_directory(target: Path):
                                     dir=target.parent))
         # mkdtemp makes it private (0700); the report is a folder like any other, as the
         # umask allows (the files in it are created under the umask already)
-        os.chmod(tmp, 0o777 & ~_umask())
+        os.chmod(tmp, 0o777 & ~current_umask())
     except OSError as exc:
         raise OutputError(f"cannot write the output {str(target)!r}: {exc.strerror or exc}") from None
     try:

@@ -29,7 +29,6 @@ over trials relies on neither. Parameters are fitted in log space with bounds by
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
 from dataclasses import dataclass, field
 

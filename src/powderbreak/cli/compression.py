@@ -39,7 +39,7 @@ def execute(args) -> int:
     from ..report.compression_report import write_compression_report
     from ..errors import ValidityWarning
     from ..parameter_sets import PARAMETER_SETS
-    from ..report.writer import check_output_folder
+    from .._files import check_output_folder
     out = Path(args.out) if args.out else Path("reports") / "compression" / Path(args.file).stem
     check_output_folder(out)
     tests = read_compression(args.file)

@@ -24,7 +24,7 @@ def execute(args) -> int:
     from ..errors import PowderbreakError
     from ..pipeline import progress_bars
     from ..studies.convergence import STUDIES, run_convergence
-    from ..report.writer import check_output_folder
+    from .._files import check_output_folder
     if args.repeats < 1:
         raise PowderbreakError(f"--repeats {args.repeats}: allowed 1 or more")
     check_output_folder(args.out)

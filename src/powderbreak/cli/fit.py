@@ -35,7 +35,7 @@ def execute(args) -> int:
     from ..pipeline import progress_bars
     if args.bootstrap < 0 or args.jobs < 1:
         raise PowderbreakError("--bootstrap must be ≥ 0 and --jobs ≥ 1")
-    from ..report.writer import check_output_folder
+    from .._files import check_output_folder
     campaign = load_campaign(args.campaign)
     for name in args.holdout:
         campaign.trial(name)

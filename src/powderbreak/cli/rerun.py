@@ -55,7 +55,7 @@ def execute(args) -> int:
     from pathlib import Path
 
     from ..report import report_scene
-    from ..report.writer import check_output_folder
+    from .._files import check_output_folder
     scene, summary = recorded_scene(args.report)
     out = Path(args.out) if args.out else Path(args.report)
     check_output_folder(out)

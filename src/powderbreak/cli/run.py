@@ -40,7 +40,7 @@ def execute(args) -> int:
     from pathlib import Path
 
     from ..report import report_scene
-    from ..report.writer import check_output_folder
+    from .._files import check_output_folder
     from ..scenes import load_scene
     scene = load_scene(args.scene)
     check_output_folder(Path(args.out) if args.out else Path("reports") / scene.name)

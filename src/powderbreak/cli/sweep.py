@@ -35,7 +35,7 @@ def add_parser(sub):
 def execute(args) -> int:
     from ..errors import PowderbreakError
     from ..pipeline import progress_bars
-    from ..report.writer import atomic_directory, check_output_folder
+    from .._files import atomic_directory, check_output_folder
     from ..scenes import load_scene
     from ..report.sweep import plot_sweep, write_sweep_table
     from ..scenes import build_variants, check_outputs, output_names, parse_values

@@ -21,9 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
-# the atomic folder, for this writer and the commands that check their folder first
-from .._files import (REPORT_MARKS, _umask, atomic_directory, check_output_folder,  # noqa: F401
-                      recording_writes)
+from .._files import atomic_directory, current_umask
 from ..errors import ParameterError
 from ..parameters import flatten
 from ..pipeline.questions import QUESTIONS
@@ -147,7 +145,7 @@ def option_rows(scene, stages) -> list[tuple[str, object, str, str]]:
     from ..stages import STAGES
     rows = []
     for name in stages:
-        given = scene.set_options.get(name, ())
+        given = scene.set_options(name)
         for f in STAGES[name].option_fields():
             key = f"{name}.{f.name}"
             value = getattr(scene.options[name], f.name)
@@ -436,7 +434,7 @@ def bundle(folder) -> Path:
             for path in sorted(folder.rglob("*")):
                 if path.is_file():
                     zf.write(path, Path(folder.name) / path.relative_to(folder))
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~current_umask())
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(OSError):

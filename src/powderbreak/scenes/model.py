@@ -93,8 +93,12 @@ class Scene:
     text: str = field(default="", hash=False, compare=False, repr=False)
     #: the scene's own [sweep], run beside it for its report (``None``: none)
     sweep: SweepSpec | None = field(default=None, hash=False, compare=False)
-    #: stage → the names of the options the scene sets itself (the rest are defaults)
-    set_options: dict = field(default_factory=dict, hash=False, compare=False, repr=False)
+
+    def set_options(self, stage: str) -> tuple[str, ...]:
+        """The names of the options of ``stage`` the scene sets itself (the rest are the
+        stage's defaults)."""
+        table = self.parsed.get(stage, {})
+        return tuple(table) if isinstance(table, dict) else ()
 
 
 @dataclass(frozen=True)
@@ -209,8 +213,7 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
     scene = Scene(name=name, description=description, parameters=params, outputs=outputs,
                   figures=figures, sizes=sizes, options=options, overrides=overrides,
                   source=source, parsed=data, figure_formats=figure_formats, stages=stages,
-                  sources=sources, text=text, sweep=sweep,
-                  set_options={s: tuple(data.get(s, {})) for s in stages})
+                  sources=sources, text=text, sweep=sweep)
     if sweep is not None:
         # the scene's own sweep: every variant a valid scene, every output one its plan reports
         check_outputs(order, sweep.outputs)
@@ -232,7 +235,7 @@ def _assign(data: dict, key: str, value):
     for part in parts[:-1]:
         node = node.setdefault(part, {})
         if not isinstance(node, dict):
-            raise SceneError(f"sweep key {key!r}: {part!r} is not a table")
+            raise SceneError(f"key {key!r}: {part!r} is not a table")
     node[parts[-1]] = value
 
 
