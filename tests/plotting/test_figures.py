@@ -10,7 +10,8 @@ import textwrap
 
 import pytest
 
-from powderbreak.plotting.figures import FORMATS, PNG_DPI, layout_problems, new_figure, render, tidy
+from powderbreak.plotting.figures import (FORMATS, PNG_DPI, layout_problems, minor_tick_places,
+                                         new_figure, render, tidy)
 
 
 def _png_size(data: bytes):
@@ -29,6 +30,40 @@ def test_png_resolution_and_vector_formats():
     assert b"<dc:date>" not in files["svg"] and b"/CreationDate" not in files["pdf"]
     with pytest.raises(ValueError, match="'eps' is not one of png, svg, pdf"):
         render(fig, ("eps",))
+
+
+def test_png_writer_draws_matplotlib_s_pixels_at_its_resolution():
+    """The PNG render writes is matplotlib's own drawing: decoded (PIL, an independent
+    reader), its pixels are those of savefig's PNG, alpha dropped (the figure is opaque), its
+    resolution PNG_DPI; in at most a fifth more bytes than PIL's writer (adaptive filters,
+    level 6) takes for this sparse panel (13 % more: white space is where row filters help;
+    over the built-in scenes' 65 figures 0.4 % fewer)."""
+    import io
+
+    from PIL import Image
+
+    from powderbreak.plotting.figures import png_bytes
+    fig, ax = new_figure()
+    ax.semilogy(np.linspace(0, 1, 50), np.exp(np.linspace(0, 9, 50)), "o-", label="data")
+    ax.fill_between([0.2, 0.6], 1, 1e3, alpha=0.3)
+    ax.legend()
+    mine = Image.open(io.BytesIO(render(fig)["png"]))
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=PNG_DPI)
+    theirs = Image.open(io.BytesIO(buf.getvalue()))
+    assert mine.mode == "RGB" and theirs.mode == "RGBA"
+    assert np.all(np.asarray(theirs)[..., 3] == 255)
+    np.testing.assert_array_equal(np.asarray(mine), np.asarray(theirs)[..., :3])
+    assert mine.info["dpi"] == pytest.approx((PNG_DPI, PNG_DPI), abs=0.01)
+    pil = io.BytesIO()
+    theirs.convert("RGB").save(pil, format="png")
+    assert len(png_bytes(np.asarray(mine), PNG_DPI)) <= 1.2 * len(pil.getvalue())
+    # any picture round-trips, noise included
+    noise = np.random.default_rng(1).integers(0, 256, (7, 5, 3), dtype=np.uint8)
+    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(png_bytes(noise, 72)))),
+                                  noise)
+    with pytest.raises(ValueError, match=r"\(height, width, 3\) array of uint8, not float64"):
+        png_bytes(noise / 255.0, 72)
 
 
 def test_no_offset_on_linear_axes():
@@ -268,7 +303,7 @@ def test_a_linear_axis_with_one_tick_in_view_keeps_its_labels():
     lo, hi = ax.get_ylim()
     shown = [t.get_text() for t in ax.get_yticklabels() if lo <= t.get_position()[1] <= hi]
     assert shown == ["1.0"]
-    assert any(lo <= v <= hi for v in ax.yaxis.get_minorticklocs())
+    assert any(lo <= v <= hi for v in minor_tick_places(ax.yaxis))
 
 
 def test_log_axes_of_another_base_keep_matplotlib_s_labels():
@@ -419,11 +454,11 @@ def test_wide_log_axes_have_minor_ticks_only_at_unlabelled_decades():
     short.loglog([1.0, 1e3], [1.0, 10.0])
     render(fig)
     assert WIDE_LOG_SPAN == 4
-    minor = wide.xaxis.get_minorticklocs()
+    minor = minor_tick_places(wide.xaxis)
     assert minor.size and np.allclose(np.log10(minor), np.round(np.log10(minor)))
     majors = set(np.round(np.log10(wide.xaxis.get_majorticklocs())).astype(int))
     assert not majors & set(np.round(np.log10(minor)).astype(int))
-    short_minor = short.xaxis.get_minorticklocs()
+    short_minor = minor_tick_places(short.xaxis)
     assert np.count_nonzero((short_minor > 10) & (short_minor < 100)) == 8
 
 
@@ -465,3 +500,70 @@ def test_text_still_overlapping_after_the_relayout_is_a_defect():
     defects = []
     render(fig, defects=defects)
     assert any("overlaps" in d for d in defects), defects
+
+
+def _marked_panels():
+    """Log axes of every kind the marks must draw as matplotlib does: a twin, a colorbar, two
+    panels sharing an axis, ticks pointing in on all four sides, a linear axis with minor
+    ticks on."""
+    fig, axes = new_figure(ncols=3, width=4.0, colorbar="shared", sharey=False)
+    for ax in axes[:2]:
+        ax.loglog(np.geomspace(2e-5, 7e-3, 9), np.geomspace(2, 7e3, 9), "o-")
+    axes[0].twinx().semilogy([1e-6, 1e-2], [3e-7, 9e-4])
+    axes[2].semilogx([3e-5, 5e-3], [0.2, 1.3])
+    axes[2].sharex(axes[1])
+    axes[1].tick_params(which="both", direction="in", top=True, right=True, length=5)
+    axes[2].minorticks_on()
+    fig.colorbar(_image(axes[2]), ax=list(axes), label="C / C(solid)")
+    return fig
+
+
+def test_minor_ticks_drawn_as_marks_are_matplotlib_s_own_ticks(monkeypatch):
+    """The marks that stand for the minor ticks draw the very PNG matplotlib's own tick
+    objects draw (byte for byte), with at most one minor tick object an axis (the template
+    of the marks' look) instead of one a tick."""
+    from powderbreak.plotting import figures
+    fig = _marked_panels()
+    png = render(fig)["png"]
+    monkeypatch.setattr(figures, "_minor_ticks_as_marks", lambda axes: None)
+    own = _marked_panels()
+    assert render(own)["png"] == png
+
+    def minor_objects(figure):
+        return [len(a.minorTicks) for ax in figure.axes for a in (ax.xaxis, ax.yaxis)]
+    assert max(minor_objects(fig)) <= 1
+    assert sum(minor_objects(own)) > 10 * sum(minor_objects(fig)), minor_objects(own)
+    # the places are matplotlib's: its minor locations in view, those of majors left out
+    for ax_mark, ax_own in zip(fig.axes, own.axes):
+        for axis, theirs in ((ax_mark.xaxis, ax_own.xaxis), (ax_mark.yaxis, ax_own.yaxis)):
+            np.testing.assert_array_equal(minor_tick_places(axis), minor_tick_places(theirs))
+
+
+def test_axes_with_minor_labels_or_grids_keep_their_ticks_and_tidy_is_idempotent():
+    """A minor grid, or a linear axis whose minor ticks are labelled, keeps matplotlib's
+    tick objects; a figure rendered twice has its marks once, one line a side shown."""
+    from matplotlib.ticker import FuncFormatter
+
+    from powderbreak.plotting.figures import MINOR_MARKS
+    fig, (gridded, labelled, plain) = new_figure(ncols=3)
+    for ax in (gridded, plain):
+        ax.loglog([1.0, 1e3], [1.0, 10.0])
+        ax.set_xlim(1.0, 1e3)
+    gridded.grid(which="minor", axis="x")
+    labelled.plot([0.0, 1.0], [0.0, 1.0])
+    labelled.minorticks_on()
+    labelled.yaxis.set_minor_formatter(FuncFormatter(plain_label))
+    render(fig)
+    render(fig)
+
+    def marks(ax):
+        return sorted(line.get_gid() for line in ax.get_lines()
+                      if (line.get_gid() or "").startswith(MINOR_MARKS))
+    assert marks(plain) == [f"{MINOR_MARKS} x", f"{MINOR_MARKS} y"]
+    assert marks(gridded) == [f"{MINOR_MARKS} y"] and len(gridded.xaxis.minorTicks) > 5
+    assert marks(labelled) == [f"{MINOR_MARKS} x"] and len(labelled.yaxis.minorTicks) > 5
+    assert len(minor_tick_places(plain.xaxis)) == 24               # 2…9 in three decades
+
+
+def plain_label(value, _position=None):
+    return f"{value:g}"

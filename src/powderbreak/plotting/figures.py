@@ -105,7 +105,8 @@ def _render_subscripts(ax) -> None:
 def tidy(*axes) -> None:
     """Readable ticks on every axis: no offset on linear axes (a bulk density reads 415.9, not
     +4.159e2 plus steps of 0.005), and no minor tick labels on log axes (they collide
-    when a decade is short); subscripts written as a_c drawn as subscripts."""
+    when a decade is short); subscripts written as a_c drawn as subscripts; unlabelled
+    minor ticks drawn as one line of tick marks a side (:func:`_minor_ticks_as_marks`)."""
     from matplotlib.ticker import (FixedLocator, FuncFormatter, LogFormatterSciNotation,
                                    LogLocator, NullFormatter, ScalarFormatter)
 
@@ -139,6 +140,68 @@ def tidy(*axes) -> None:
                                         (axis.get_minor_locator(), axis.set_minor_locator)):
                     if not isinstance(locator, InView):
                         setter(InView(locator))
+    _minor_ticks_as_marks(axes)
+
+
+#: The gid of the lines that draw an axis's minor tick marks (:func:`_minor_ticks_as_marks`),
+#: followed by the axis's name ("x", "y").
+MINOR_MARKS = "powderbreak-minor-ticks"
+
+
+def minor_tick_places(axis) -> np.ndarray:
+    """The places (data coordinates, sorted) of an axis's minor ticks: those its marks draw
+    once :func:`tidy` made them (:data:`MINOR_MARKS`), else matplotlib's minor tick locations
+    in view."""
+    from ._ticks import in_view
+    ax = axis.axes
+    marks = [line for line in ax.get_lines() if line.get_gid() == _marks_gid(axis)]
+    if marks:
+        data = [line.get_xdata() if axis is ax.xaxis else line.get_ydata() for line in marks]
+        return np.unique(np.concatenate(data).astype(float))
+    places = np.asarray(axis.get_minorticklocs(), float)
+    return np.sort(places[in_view(axis, places)])
+
+
+def _marks_gid(axis) -> str:
+    return f"{MINOR_MARKS} {axis.axis_name}"
+
+
+def _minor_ticks_as_marks(axes) -> None:
+    """Each unlabelled minor tick of the panels as a mark of one line per axis side instead
+    of a tick object of its own: matplotlib makes three lines and two texts for every tick
+    (0.7 ms apiece, a third of the default scene's figure time, nine in ten of them minor
+    ticks of log axes). The marks are the ticks' own markers, sizes, colours and places (the
+    locations in view, those of major ticks left out, as matplotlib draws them) and the
+    minor locator is then a NullLocator. An axis with minor labels or a minor grid keeps
+    its ticks. Of a panel whose view is final (as :func:`render` tidies it)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import NullFormatter, NullLocator
+
+    from ._ticks import in_view
+    marks = []
+    for ax in axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if (isinstance(axis.get_minor_locator(), NullLocator) or not axis.get_visible()
+                    or not isinstance(axis.get_minor_formatter(), NullFormatter)):
+                continue
+            template = axis.get_minor_ticks(1)[0]
+            if template.gridline.get_visible():
+                continue
+            places = np.asarray(axis.get_minorticklocs(), float)
+            marks.append((ax, axis, template, places[in_view(axis, places)]))
+    # only now: axes that share an axis share its locator
+    for ax, axis, template, places in marks:
+        axis.set_minor_locator(NullLocator())
+        for tick_line in (template.tick1line, template.tick2line):
+            if not tick_line.get_visible() or places.size == 0:
+                continue
+            at = np.full(places.shape, (tick_line.get_ydata() if axis is ax.xaxis
+                                        else tick_line.get_xdata())[0], float)
+            line = Line2D(*((places, at) if axis is ax.xaxis else (at, places)))
+            line.update_from(tick_line)
+            line.set(gid=_marks_gid(axis), label="_minor ticks", clip_on=False, in_layout=False,
+                     zorder=axis.get_zorder(), linestyle="none")
+            ax.add_artist(line)
 
 
 _SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
@@ -209,7 +272,7 @@ def render(fig, formats=("png",), *, problems: list | None = None,
     what is still wrong is appended to ``defects``, or, without a list, warned about
     (:class:`FigureDefectWarning`)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from PIL import Image            # matplotlib's own dependency, its PNG writer
+    from PIL import Image            # matplotlib's own dependency
     unknown = [f for f in formats if f not in FORMATS]
     if unknown:
         raise ValueError(f"figure format {unknown[0]!r} is not one of {', '.join(FORMATS)}")
@@ -256,15 +319,48 @@ def render(fig, formats=("png",), *, problems: list | None = None,
         buf = io.BytesIO()
         if f == "png" and grow is None:
             # the drawing above (savefig would draw it again), without its alpha channel:
-            # the figure is opaque, and RGB encodes in three quarters of the time of RGBA
-            # into a tenth fewer bytes
-            rgb = np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])
-            Image.fromarray(rgb, "RGB").save(buf, format="png", dpi=(PNG_DPI, PNG_DPI))
+            # the figure is opaque, and RGB deflates faster than RGBA into a tenth fewer
+            # bytes (PIL drops the channel in a fifth of numpy's time)
+            width, height = canvas.get_width_height(physical=True)
+            rgba = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw",
+                                    "RGBA", 0, 1)
+            rgb = np.frombuffer(rgba.convert("RGB").tobytes(), np.uint8)
+            buf.write(png_bytes(rgb.reshape(height, width, 3), PNG_DPI))
         else:
             metadata = {"png": None, "svg": {"Date": None}, "pdf": {"CreationDate": None}}[f]
             fig.savefig(buf, format=f, dpi=PNG_DPI, metadata=metadata, **(grow or {}))
         out[f] = buf.getvalue()
     return out
+
+
+#: zlib's level for the PNGs: with no row filter, 4 writes a report's figures in as many
+#: bytes as PIL's PNG writer (adaptive filters, level 6) in two fifths of its time
+PNG_COMPRESSION = 4
+
+
+def png_bytes(rgb, dpi: float) -> bytes:
+    """An (height, width, 3) image of bytes as a PNG file: 8-bit RGB, every row unfiltered
+    (a plot is runs of a few colours, which deflate finds as they are: row filters, which
+    suit photographs, only cost time here), deflated at :data:`PNG_COMPRESSION`, with its
+    resolution ``dpi`` (dots per inch) in a pHYs chunk."""
+    import struct
+    import zlib
+    rgb = np.asarray(rgb)
+    if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3 or 0 in rgb.shape:
+        raise ValueError(f"a PNG needs an (height, width, 3) array of uint8, not "
+                         f"{rgb.dtype} of shape {rgb.shape}")
+    height, width = rgb.shape[:2]
+    rows = np.hstack([np.zeros((height, 1), np.uint8), rgb.reshape(height, 3 * width)])
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data)))
+    per_metre = round(dpi / 0.0254)
+    return b"".join([b"\x89PNG\r\n\x1a\n",
+                     chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)),
+                     chunk(b"pHYs", struct.pack(">IIB", per_metre, per_metre, 1)),
+                     chunk(b"IDAT", zlib.compress(rows.tobytes(), PNG_COMPRESSION)),
+                     chunk(b"IEND", b"")])
 
 
 def _figure_name(fig) -> str:
