@@ -113,6 +113,36 @@ def test_failure_stress_recovered(table):
     assert fit.strengths["von_mises"].mean < fit.strengths["pressure"].mean
 
 
+def test_failure_stress_errors_carry_the_modulus_and_the_wall_errors(table):
+    """A particle's failure-stress error is E's and t/a's, with their correlation: against a
+    Monte Carlo draw of (E, t/a) from their fitted normal law, each through the table's
+    measure (on a grid of 61 walls over ±4 σ_t, interpolated), within 4 % (20 000 draws: the
+    standard deviation to 0.5 %; the linearisation over σ_t/t ≈ 0.5 % adds far less). With
+    t/a fitted it is not E's part alone (E and t/a trade off along a curve, ρ ≈ −0.9, and
+    the failure stress is better known than either: half of E's part here); with t/a given
+    it is E's part."""
+    tests = synthetic.compression_tests(E, T, NU, particles=2, noise=0.02, seed=5)
+    fit = _fit(tests, table)
+    rng = np.random.default_rng(0)
+    p = fit.particles[0]
+    assert p.wall_error > 0
+    x = min(p.failure_ratio, table.max_displacement(p.wall))
+    walls = p.wall + p.wall_error * np.linspace(-4, 4, 61)
+    cov = [[p.modulus_error**2, p.correlation * p.modulus_error * p.wall_error],
+           [p.correlation * p.modulus_error * p.wall_error, p.wall_error**2]]
+    draws = rng.multivariate_normal([p.modulus, p.wall], cov, 20_000)
+    for c in cc.CRITERIA:
+        m = np.array([float(table.measure(c, w, x)[0]) for w in walls])
+        spread = np.std(draws[:, 0] * np.interp(draws[:, 1], walls, m))
+        assert p.strength_errors[c] == pytest.approx(spread, rel=0.04), c
+        e_part = p.modulus_error * p.strengths[c] / p.modulus
+        assert abs(p.strength_errors[c] / e_part - 1) > 0.2, c
+    given = _fit(tests, table, wall=T).particles[0]
+    for c in cc.CRITERIA:
+        assert given.strength_errors[c] == pytest.approx(
+            given.modulus_error * given.strengths[c] / given.modulus, rel=1e-12)
+
+
 def test_one_regime_only_is_flagged_and_points_need_a_wall(table):
     """Curves that span one regime only (a shell of t/a = 0.2 over δ/a = 1e-3–3e-3) cannot
     tell E from t/a (correlation > 0.95): warned. Failure points alone need a known t/a."""

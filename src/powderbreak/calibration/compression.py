@@ -265,8 +265,9 @@ def _estimate(values, errors, unit) -> Estimate:
 @dataclass(frozen=True)
 class ParticleFit:
     """Per particle: modulus (Pa) and t/a with their standard errors, failure stresses (Pa)
-    per criterion, δ_f/a, the rms log residual of the curve, the fitted force (N), and the
-    points fitted (δ (m), F (N); those the table holds)."""
+    per criterion, δ_f/a, the rms log residual of the curve, the fitted force (N), the
+    points fitted (δ (m), F (N); those the table holds), and the failure stresses' standard
+    errors (Pa; from E's, t/a's and their correlation, :func:`_strength_errors`)."""
 
     name: str
     radius: float
@@ -281,6 +282,30 @@ class ParticleFit:
     fitted_force: np.ndarray
     displacement: np.ndarray = None
     force: np.ndarray = None
+    strength_errors: dict = None       # criterion -> standard error (Pa), E's and t/a's
+
+
+def _strength_errors(table, modulus, modulus_error, wall, wall_error, correlation,
+                     failure_ratio) -> dict:
+    """Each criterion's failure-stress standard error (Pa) of one particle: σ_f = E m(t/a,
+    δ_f/a), m the table's failure measure over E, to first order in the errors of E and t/a
+    with their correlation ρ: var = (m σ_E)² + (E m' σ_t)² + 2ρ (m σ_E)(E m' σ_t), m' the
+    secant of m over t/a ± σ_t (one-sided at the table's walls). The slope is taken at the
+    δ_f/a read, held within both walls' curves."""
+    lo, hi = float(table.walls[0]), float(table.walls[-1])
+    below, above = max(wall - wall_error, lo), min(wall + wall_error, hi)
+    errors = {}
+    for c in CRITERIA:
+        m = float(table.measure(c, wall, failure_ratio)[0])
+        slope = 0.0
+        if wall_error > 0 and above > below:
+            x = min(failure_ratio, table.max_displacement(below), table.max_displacement(above))
+            slope = (float(table.measure(c, above, x)[0])
+                     - float(table.measure(c, below, x)[0])) / (above - below)
+        e_part, t_part = m * modulus_error, modulus * slope * wall_error
+        errors[c] = float(np.sqrt(max(e_part**2 + t_part**2
+                                      + 2.0 * correlation * e_part * t_part, 0.0)))
+    return errors
 
 
 @dataclass(frozen=True)
@@ -504,7 +529,8 @@ def identify(tests, poisson=0.3, wall=None, modulus=None, table=None, cache_dir=
                          "which a real shell may leave by buckling out of symmetry")
         strengths = {c: float(E * table.measure(c, tw, x_read)[0]) for c in CRITERIA}
         particles.append(ParticleFit(t.name, t.radius, E, sE, tw, st, corr, strengths, xf, res,
-                                     fitted, t.displacement, t.force))
+                                     fitted, t.displacement, t.force,
+                                     _strength_errors(table, E, sE, tw, st, corr, x_read)))
     if lower_bounds:
         notes.append(f"{len(lower_bounds)} particles fail beyond the compression table's "
                      f"δ/a = {_span(lower_bounds, '.3g')}: their failure stresses are read "
@@ -530,8 +556,7 @@ def identify(tests, poisson=0.3, wall=None, modulus=None, table=None, cache_dir=
         wall_est = _estimate([f.wall for f in particles], [f.wall_error for f in particles],
                          DIMENSIONLESS)
     strengths = {c: _estimate([f.strengths[c] for f in particles],
-                              [f.strengths[c] * f.modulus_error / f.modulus for f in particles],
-                              "Pa")
+                              [f.strength_errors[c] for f in particles], "Pa")
                  for c in CRITERIA}
     return CompressionFit(modulus_est, wall_est, strengths, tuple(particles), float(poisson),
                           mode, tuple(notes))

@@ -94,13 +94,17 @@ def write_compression_report(fit, tests, source, target, energies=None, criterio
                    "modulus": [p.modulus for p in fit.particles],
                    "modulus_error": [p.modulus_error for p in fit.particles],
                    "wall": [p.wall for p in fit.particles],
+                   "wall_error": [p.wall_error for p in fit.particles],
                    "correlation": [p.correlation for p in fit.particles],
                    "failure_displacement_ratio": [p.failure_ratio for p in fit.particles],
                    **{f"strength_{c}": [p.strengths[c] for p in fit.particles]
                       for c in fit.strengths},
+                   **{f"strength_error_{c}": [p.strength_errors[c] for p in fit.particles]
+                      for c in fit.strengths},
                    "rms_log_residual": [p.residual for p in fit.particles]},
                   {"radius": "m", "modulus": "Pa", "modulus_error": "Pa",
-                   **{f"strength_{c}": "Pa" for c in fit.strengths}})
+                   **{f"strength{kind}_{c}": "Pa" for c in fit.strengths
+                      for kind in ("", "_error")}})
     summary = {"source": str(source), "notes": list(notes), "mode": fit.mode,
                "poisson": fit.poisson,
                "particles": len(fit.particles),
