@@ -111,6 +111,24 @@ def test_failure_stress_recovered(table):
     fit = _fit(tests, table, wall=T)
     assert fit.strengths["pressure"].mean == pytest.approx(6e5, rel=0.06)
     assert fit.strengths["von_mises"].mean < fit.strengths["pressure"].mean
+    # the truth within two stated errors, which the failure reading dominates: every particle
+    # is read at the first ladder point past 6e5, a bias of up to one step (40 points over
+    # two decades of δ/a: a step of about 5 % in the peak pressure; 3.7 % here)
+    p = fit.strengths["pressure"]
+    assert abs(p.mean - 6e5) < 2 * p.error
+    assert p.reading > 3 * p.standard_error
+    steps = [f.failure_steps["pressure"] / f.strengths["pressure"] for f in fit.particles]
+    assert 0.03 < np.median(steps) < 0.1
+    assert p.reading == pytest.approx(np.median([f.failure_steps["pressure"]
+                                                 for f in fit.particles]) / np.sqrt(3))
+    assert "failure reading's" in p.describe()
+    # a failure point alone (the instrument's failure force) has no step to read it within
+    points = [dataclasses.replace(t, displacement=t.displacement[-1:], force=t.force[-1:])
+              for t in tests]
+    alone = _fit(points, table, wall=T)
+    assert alone.strengths["pressure"].reading == 0.0
+    assert all(f.failure_steps is None for f in alone.particles)
+    assert "failure reading" not in alone.strengths["pressure"].describe()
 
 
 def test_failure_stress_errors_carry_the_modulus_and_the_wall_errors(table):
@@ -227,6 +245,8 @@ def test_csv_round_trip_command_and_bad_files(tmp_path, capsys, table, cache):
     assert abs(p["agglomerate modulus E"]["mean"] - E) < 3 * p["agglomerate modulus E"]["error"]
     assert abs(p["wall thickness t/a"]["mean"] - T) < 3 * p["wall thickness t/a"]["error"]
     assert p["failure stress, pressure"]["mean"] == pytest.approx(8e5, rel=0.05)
+    # its stated error covers the truth (the failure reading's part: the ladder's 2 % bias)
+    assert abs(p["failure stress, pressure"]["mean"] - 8e5) < 2 * p["failure stress, pressure"]["error"]
 
 
 def test_forces_in_newton_meant_as_millinewton_are_warned_as_a_unit_slip(table):

@@ -236,22 +236,34 @@ def read_compression(path) -> list[ParticleTest]:
 
 @dataclass(frozen=True)
 class Estimate:
-    """A parameter over the particles: mean, standard error of the mean, spread (standard
-    deviation over particles), number of particles, unit."""
+    """A parameter over the particles: mean, its error, spread (standard deviation over
+    particles), number of particles, unit, and ``reading``: the part of the error a failure
+    read at the curves' last points leaves whatever the number of particles (0 but for
+    failure stresses; :func:`_reading_error`). ``error`` is the standard error of the mean
+    and ``reading`` in quadrature."""
 
     mean: float
     error: float
     spread: float
     count: int
     unit: str
+    reading: float = 0.0
+
+    @property
+    def standard_error(self) -> float:
+        """The standard error of the mean over the particles, without the reading's part."""
+        return float(np.sqrt(max(self.error**2 - self.reading**2, 0.0)))
 
     def describe(self, fmt=".4g") -> str:
         unit = "" if self.unit == DIMENSIONLESS else f" {self.unit}"
-        return (f"{self.mean:{fmt}} ± {self.error:{fmt}}{unit} (standard error; spread "
+        kind = ("standard error" if not self.reading else
+                f"standard error {self.standard_error:{fmt}} and the failure reading's "
+                f"{self.reading:{fmt}}")
+        return (f"{self.mean:{fmt}} ± {self.error:{fmt}}{unit} ({kind}; spread "
                 f"{self.spread:{fmt}} over {self.count} particles)")
 
 
-def _estimate(values, errors, unit) -> Estimate:
+def _estimate(values, errors, unit, reading=0.0) -> Estimate:
     v = np.asarray(values, float)
     e = np.asarray(errors, float)
     n = len(v)
@@ -259,15 +271,31 @@ def _estimate(values, errors, unit) -> Estimate:
     # the scatter over the particles holds their fit errors already; the particles' own
     # errors are the floor where a few particles agree by chance
     se = float(max(spread, np.sqrt(np.mean(e**2))) / np.sqrt(n))
-    return Estimate(float(np.mean(v)), se, spread, n, unit)
+    return Estimate(float(np.mean(v)), float(np.hypot(se, reading)), spread, n, unit,
+                    float(reading))
+
+
+def _reading_error(steps) -> float:
+    """The failure reading's error (Pa) of a mean failure stress: a particle that fails
+    between two recorded points is read at one of them, the last before the drop (it held
+    there: the stress is above the reading) or the first past it (below), which a record
+    does not tell. So its failure stress lies within one step of the measure of the reading,
+    on either side: a uniform law over ± the step between the last point and the one before,
+    σ = step/√3. Curves recorded on one ladder share the step, so it does not average out
+    over the particles: the median step's σ. Dense instrument records make it small (a
+    40-point ladder over two decades of δ/a: a step of about 6 % of the peak pressure)."""
+    steps = [s for s in steps if s is not None]
+    return float(np.median(steps) / np.sqrt(3.0)) if steps else 0.0
 
 
 @dataclass(frozen=True)
 class ParticleFit:
     """Per particle: modulus (Pa) and t/a with their standard errors, failure stresses (Pa)
     per criterion, δ_f/a, the rms log residual of the curve, the fitted force (N), the
-    points fitted (δ (m), F (N); those the table holds), and the failure stresses' standard
-    errors (Pa; from E's, t/a's and their correlation, :func:`_strength_errors`)."""
+    points fitted (δ (m), F (N); those the table holds), the failure stresses' standard
+    errors (Pa; from E's, t/a's and their correlation, :func:`_strength_errors`) and their
+    steps (Pa) between the failure point and the point before (None for a failure point
+    alone)."""
 
     name: str
     radius: float
@@ -283,6 +311,7 @@ class ParticleFit:
     displacement: np.ndarray = None
     force: np.ndarray = None
     strength_errors: dict = None       # criterion -> standard error (Pa), E's and t/a's
+    failure_steps: dict = None         # criterion -> the stress's step to the point before
 
 
 def _strength_errors(table, modulus, modulus_error, wall, wall_error, correlation,
@@ -528,9 +557,14 @@ def identify(tests, poisson=0.3, wall=None, modulus=None, table=None, cache_dir=
                          "inward (a ring contact): fitted on the axisymmetric inverted dimple, "
                          "which a real shell may leave by buckling out of symmetry")
         strengths = {c: float(E * table.measure(c, tw, x_read)[0]) for c in CRITERIA}
+        before = x[x < xf * (1 - ROUNDING)]
+        steps = ({c: abs(strengths[c] - float(E * table.measure(c, tw, min(before.max(),
+                                                                          top))[0]))
+                  for c in CRITERIA} if before.size else None)
         particles.append(ParticleFit(t.name, t.radius, E, sE, tw, st, corr, strengths, xf, res,
                                      fitted, t.displacement, t.force,
-                                     _strength_errors(table, E, sE, tw, st, corr, x_read)))
+                                     _strength_errors(table, E, sE, tw, st, corr, x_read),
+                                     steps))
     if lower_bounds:
         notes.append(f"{len(lower_bounds)} particles fail beyond the compression table's "
                      f"δ/a = {_span(lower_bounds, '.3g')}: their failure stresses are read "
@@ -556,7 +590,9 @@ def identify(tests, poisson=0.3, wall=None, modulus=None, table=None, cache_dir=
         wall_est = _estimate([f.wall for f in particles], [f.wall_error for f in particles],
                          DIMENSIONLESS)
     strengths = {c: _estimate([f.strengths[c] for f in particles],
-                              [f.strength_errors[c] for f in particles], "Pa")
+                              [f.strength_errors[c] for f in particles], "Pa",
+                              _reading_error([f.failure_steps[c] if f.failure_steps else None
+                                              for f in particles]))
                  for c in CRITERIA}
     return CompressionFit(modulus_est, wall_est, strengths, tuple(particles), float(poisson),
                           mode, tuple(notes))

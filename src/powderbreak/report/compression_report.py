@@ -63,9 +63,16 @@ def write_compression_report(fit, tests, source, target, energies=None, criterio
                         "platens (the two-opposite-contacts support, docs/model.md §7); its solid "
                         "limit is Hertz's F = (4/3)E*a^½(δ/2)^{3/2}." + _failure_reading(tests)),
               Heading(2, "Parameters"),
-              TableBlock(("parameter", "mean", "standard error", "spread over particles", "unit"),
-                         tuple((n, fmt(e.mean), fmt(e.error), fmt(e.spread), e.unit)
-                               for n, e in rows))]
+              TableBlock(("parameter", "mean", "error", "standard error", "failure reading",
+                          "spread over particles", "unit"),
+                         tuple((n, fmt(e.mean), fmt(e.error), fmt(e.standard_error),
+                                fmt(e.reading) if e.reading else "–", fmt(e.spread), e.unit)
+                               for n, e in rows)),
+              Paragraph("The error is the standard error of the mean and, for a failure "
+                        "stress, the failure reading's part in quadrature: a particle fails "
+                        "within one recorded step of the point it is read at, before or past "
+                        "it, a step that curves recorded alike share, so it stays however many "
+                        "particles there are (σ of a uniform law over ± the median step).")]
     if energies:
         blocks += [Heading(2, "Critical energy implied"),
                    Paragraph(f"For particles of the tests' median radius "
@@ -108,7 +115,9 @@ def write_compression_report(fit, tests, source, target, energies=None, criterio
     summary = {"source": str(source), "notes": list(notes), "mode": fit.mode,
                "poisson": fit.poisson,
                "particles": len(fit.particles),
-               "parameters": {n: {"mean": e.mean, "error": e.error, "spread": e.spread,
+               "parameters": {n: {"mean": e.mean, "error": e.error,
+                                  "standard_error": e.standard_error,
+                                  "failure_reading": e.reading, "spread": e.spread,
                                   "unit": e.unit} for n, e in rows},
                "critical_energy": None if not energies else
                {k: v for k, v in energies.items() if k not in ("material", "structure")},
