@@ -113,7 +113,8 @@ def test_failure_stress_recovered(table):
     assert fit.strengths["von_mises"].mean < fit.strengths["pressure"].mean
     # the truth within two stated errors, which the failure reading dominates: every particle
     # is read at the first ladder point past 6e5, a bias of up to one step (40 points over
-    # two decades of δ/a: a step of about 5 % in the peak pressure; 3.7 % here)
+    # two decades of δ/a: a step of 4.9 % of the peak pressure, a bias of 3.7 % here), and
+    # two errors, 2 step/√3, hold one step: this fails if the reading's part is too small
     p = fit.strengths["pressure"]
     assert abs(p.mean - 6e5) < 2 * p.error
     assert p.reading > 3 * p.standard_error
@@ -135,10 +136,10 @@ def test_failure_stress_errors_carry_the_modulus_and_the_wall_errors(table):
     """A particle's failure-stress error is E's and t/a's, with their correlation: against a
     Monte Carlo draw of (E, t/a) from their fitted normal law, each through the table's
     measure (on a grid of 61 walls over ±4 σ_t, interpolated), within 4 % (20 000 draws: the
-    standard deviation to 0.5 %; the linearisation over σ_t/t ≈ 0.5 % adds far less). With
-    t/a fitted it is not E's part alone (E and t/a trade off along a curve, ρ ≈ −0.9, and
-    the failure stress is better known than either: half of E's part here); with t/a given
-    it is E's part."""
+    standard deviation to 0.5 %; the linearisation over σ_t/t ≈ 1–2 % adds far less). With
+    t/a fitted it is not E's part alone (E and t/a trade off along a curve, ρ ≈ −0.9: about
+    half of E's part under pressure and von Mises, twice it under tension); with t/a given
+    it is E's part; a singular fit's error is infinite, not a number lost."""
     tests = synthetic.compression_tests(E, T, NU, particles=2, noise=0.02, seed=5)
     fit = _fit(tests, table)
     rng = np.random.default_rng(0)
@@ -159,6 +160,8 @@ def test_failure_stress_errors_carry_the_modulus_and_the_wall_errors(table):
     for c in cc.CRITERIA:
         assert given.strength_errors[c] == pytest.approx(
             given.modulus_error * given.strengths[c] / given.modulus, rel=1e-12)
+    singular = cc._strength_errors(table, p.modulus, np.inf, p.wall, np.inf, np.nan, x)
+    assert all(v == np.inf for v in singular.values())
 
 
 def test_one_regime_only_is_flagged_and_points_need_a_wall(table):

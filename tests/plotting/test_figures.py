@@ -539,17 +539,97 @@ def test_minor_ticks_drawn_as_marks_are_matplotlib_s_own_ticks(monkeypatch):
             np.testing.assert_array_equal(minor_tick_places(axis), minor_tick_places(theirs))
 
 
+def _pixels(png):
+    import io
+
+    from PIL import Image
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+
+def _relaid_log():
+    fig, ax = new_figure(width=3.1, height=2.6)      # long y labels: laid out again
+    ax.semilogx([1, 1e4], [123456780.0, 123456789.0])
+    return fig
+
+
+def _relaid_linear():
+    fig, ax = new_figure(width=3.2, height=2.6)
+    ax.plot([0, 1], [123456780.0, 123456789.0])
+    ax.minorticks_on()
+    return fig
+
+
+def _equal_aspect():                                 # the view widens when drawn
+    fig, ax = new_figure()
+    ax.loglog([1, 1e2], [1, 1e2])
+    ax.set_aspect("equal", adjustable="datalim")
+    return fig
+
+
+def _shared_one_gridded():
+    fig, axes = new_figure(ncols=2, sharex=True)
+    for ax in axes:
+        ax.loglog([1, 1e3], [1, 50])
+    axes[0].grid(which="minor", axis="x")
+    return fig
+
+
+def _axis_off():
+    fig, (ax, off) = new_figure(ncols=2)
+    ax.loglog([1, 1e3], [1, 50])
+    off.loglog([1, 1e3], [1, 50])
+    off.set_axis_off()
+    return fig
+
+
+def _log_panel():
+    fig, ax = new_figure()
+    ax.loglog([1, 1e3], [1, 50])
+    return fig
+
+
+@pytest.mark.parametrize("build, change", [
+    (_relaid_log, None), (_relaid_linear, None), (_equal_aspect, None),
+    (_shared_one_gridded, None), (_axis_off, None),
+    (_log_panel, lambda ax: ax.tick_params(which="minor", color="red", length=6)),
+    (_log_panel, lambda ax: ax.set_xlim(3, 300)),
+    (_log_panel, lambda ax: ax.minorticks_off()),
+    (_log_panel, lambda ax: ax.minorticks_on()),
+    (_log_panel, lambda ax: ax.spines["bottom"].set_position(("outward", 12))),
+], ids=["relaid log", "relaid linear", "equal aspect", "shared, one gridded", "axis off",
+        "tick_params after", "xlim after", "minorticks_off after", "minorticks_on after",
+        "spine moved after"])
+def test_marks_follow_what_the_drawing_does(monkeypatch, build, change):
+    """A review's cases where marks placed once would go wrong: a panel resized by the second
+    layout (other majors), a view set by the aspect at drawing, a shared axis of which one
+    panel has a grid, an axis switched off, and changes made after a first render and then
+    rendered again. The marks work out their places and look at each drawing: the pixels are
+    matplotlib's own ticks'."""
+    from powderbreak.plotting import figures
+
+    def rendered():
+        fig = build()
+        render(fig, defects=[])
+        if change is not None:
+            change(fig.axes[0])
+        return render(fig, defects=[])["png"]
+    png = rendered()
+    monkeypatch.setattr(figures, "_minor_ticks_as_marks", lambda axes: None)
+    np.testing.assert_array_equal(_pixels(png), _pixels(rendered()))
+
+
 def test_axes_with_minor_labels_or_grids_keep_their_ticks_and_tidy_is_idempotent():
-    """A minor grid, or a linear axis whose minor ticks are labelled, keeps matplotlib's
-    tick objects; a figure rendered twice has its marks once, one line a side shown."""
+    """A panel with a grid, or a linear axis whose minor ticks are labelled, keeps
+    matplotlib's tick objects; a panel tidied on its own leaves the axis it shares with an
+    untidied one alone; a figure rendered twice has its marks once (a line a side)."""
     from matplotlib.ticker import FuncFormatter
 
-    from powderbreak.plotting.figures import MINOR_MARKS
+    from powderbreak.plotting._ticks import MinorTickMarks
     fig, (gridded, labelled, plain) = new_figure(ncols=3)
     for ax in (gridded, plain):
         ax.loglog([1.0, 1e3], [1.0, 10.0])
         ax.set_xlim(1.0, 1e3)
-    gridded.grid(which="minor", axis="x")
+    gridded.grid(axis="y")
     labelled.plot([0.0, 1.0], [0.0, 1.0])
     labelled.minorticks_on()
     labelled.yaxis.set_minor_formatter(FuncFormatter(plain_label))
@@ -557,12 +637,25 @@ def test_axes_with_minor_labels_or_grids_keep_their_ticks_and_tidy_is_idempotent
     render(fig)
 
     def marks(ax):
-        return sorted(line.get_gid() for line in ax.get_lines()
-                      if (line.get_gid() or "").startswith(MINOR_MARKS))
-    assert marks(plain) == [f"{MINOR_MARKS} x", f"{MINOR_MARKS} y"]
-    assert marks(gridded) == [f"{MINOR_MARKS} y"] and len(gridded.xaxis.minorTicks) > 5
-    assert marks(labelled) == [f"{MINOR_MARKS} x"] and len(labelled.yaxis.minorTicks) > 5
+        return sorted((m.tick_axis.axis_name, m.side) for m in ax.get_lines()
+                      if isinstance(m, MinorTickMarks))
+    assert marks(plain) == [("x", "tick1line"), ("x", "tick2line"), ("y", "tick1line"),
+                            ("y", "tick2line")]
+    assert marks(gridded) == [] and len(gridded.xaxis.minorTicks) > 5
+    assert marks(labelled) == [("x", "tick1line"), ("x", "tick2line")]
+    assert len(labelled.yaxis.minorTicks) > 5
     assert len(minor_tick_places(plain.xaxis)) == 24               # 2…9 in three decades
+    shared, (one, other) = new_figure(ncols=2, sharex=True)
+    for ax in (one, other):
+        ax.loglog([1.0, 1e3], [1.0, 10.0])
+    tidy(one)
+    assert not any(m.tick_axis is one.xaxis for m in marks_of(one))
+    assert len(minor_tick_places(other.xaxis)) > 10
+
+
+def marks_of(ax):
+    from powderbreak.plotting._ticks import MinorTickMarks
+    return [m for m in ax.get_lines() if isinstance(m, MinorTickMarks)]
 
 
 def plain_label(value, _position=None):

@@ -248,11 +248,12 @@ class Estimate:
     count: int
     unit: str
     reading: float = 0.0
+    #: the standard error of the mean over the particles, without the reading's part
+    standard_error: float = None
 
-    @property
-    def standard_error(self) -> float:
-        """The standard error of the mean over the particles, without the reading's part."""
-        return float(np.sqrt(max(self.error**2 - self.reading**2, 0.0)))
+    def __post_init__(self):
+        if self.standard_error is None:
+            object.__setattr__(self, "standard_error", self.error)
 
     def describe(self, fmt=".4g") -> str:
         unit = "" if self.unit == DIMENSIONLESS else f" {self.unit}"
@@ -272,7 +273,7 @@ def _estimate(values, errors, unit, reading=0.0) -> Estimate:
     # errors are the floor where a few particles agree by chance
     se = float(max(spread, np.sqrt(np.mean(e**2))) / np.sqrt(n))
     return Estimate(float(np.mean(v)), float(np.hypot(se, reading)), spread, n, unit,
-                    float(reading))
+                    float(reading), se)
 
 
 def _reading_error(steps) -> float:
@@ -283,7 +284,8 @@ def _reading_error(steps) -> float:
     on either side: a uniform law over ± the step between the last point and the one before,
     σ = step/√3. Curves recorded on one ladder share the step, so it does not average out
     over the particles: the median step's σ. Dense instrument records make it small (a
-    40-point ladder over two decades of δ/a: a step of about 6 % of the peak pressure)."""
+    ladder over two decades of δ/a: a step of about 6 % of the peak pressure at 30 points,
+    5 % at 40)."""
     steps = [s for s in steps if s is not None]
     return float(np.median(steps) / np.sqrt(3.0)) if steps else 0.0
 
@@ -321,6 +323,8 @@ def _strength_errors(table, modulus, modulus_error, wall, wall_error, correlatio
     with their correlation ρ: var = (m σ_E)² + (E m' σ_t)² + 2ρ (m σ_E)(E m' σ_t), m' the
     secant of m over t/a ± σ_t (one-sided at the table's walls). The slope is taken at the
     δ_f/a read, held within both walls' curves."""
+    if not all(np.isfinite(v) for v in (modulus_error, wall_error, correlation)):
+        return dict.fromkeys(CRITERIA, np.inf)       # a singular fit: unknown, not zero
     lo, hi = float(table.walls[0]), float(table.walls[-1])
     below, above = max(wall - wall_error, lo), min(wall + wall_error, hi)
     errors = {}

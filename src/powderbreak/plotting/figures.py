@@ -108,7 +108,7 @@ def tidy(*axes) -> None:
     when a decade is short); subscripts written as a_c drawn as subscripts; unlabelled
     minor ticks drawn as one line of tick marks a side (:func:`_minor_ticks_as_marks`)."""
     from matplotlib.ticker import (FixedLocator, FuncFormatter, LogFormatterSciNotation,
-                                   LogLocator, NullFormatter, ScalarFormatter)
+                                   LogLocator, NullFormatter, NullLocator, ScalarFormatter)
 
     from ._ticks import InView, PlainTicks
     for ax in axes:
@@ -138,70 +138,68 @@ def tidy(*axes) -> None:
                 # the ticks in view (their labels do not depend on the others)
                 for locator, setter in ((axis.get_major_locator(), axis.set_major_locator),
                                         (axis.get_minor_locator(), axis.set_minor_locator)):
-                    if not isinstance(locator, InView):
+                    if not isinstance(locator, (InView, NullLocator)):
                         setter(InView(locator))
     _minor_ticks_as_marks(axes)
 
 
-#: The gid of the lines that draw an axis's minor tick marks (:func:`_minor_ticks_as_marks`),
-#: followed by the axis's name ("x", "y").
-MINOR_MARKS = "powderbreak-minor-ticks"
-
-
 def minor_tick_places(axis) -> np.ndarray:
-    """The places (data coordinates, sorted) of an axis's minor ticks: those its marks draw
-    once :func:`tidy` made them (:data:`MINOR_MARKS`), else matplotlib's minor tick locations
-    in view."""
-    from ._ticks import in_view
-    ax = axis.axes
-    marks = [line for line in ax.get_lines() if line.get_gid() == _marks_gid(axis)]
+    """The places (data coordinates, sorted) where an axis's minor ticks are drawn now: by
+    its marks once :func:`tidy` made them (:class:`~powderbreak.plotting._ticks.MinorTickMarks`),
+    else matplotlib's minor tick locations in view."""
+    from ._ticks import MinorTickMarks, in_view
+    marks = [line for line in axis.axes.get_lines()
+             if isinstance(line, MinorTickMarks) and line.tick_axis is axis and line.active()]
     if marks:
-        data = [line.get_xdata() if axis is ax.xaxis else line.get_ydata() for line in marks]
-        return np.unique(np.concatenate(data).astype(float))
+        return np.unique(marks[0].places())
     places = np.asarray(axis.get_minorticklocs(), float)
     return np.sort(places[in_view(axis, places)])
 
 
-def _marks_gid(axis) -> str:
-    return f"{MINOR_MARKS} {axis.axis_name}"
-
-
 def _minor_ticks_as_marks(axes) -> None:
-    """Each unlabelled minor tick of the panels as a mark of one line per axis side instead
-    of a tick object of its own: matplotlib makes three lines and two texts for every tick
-    (0.7 ms apiece, a third of the default scene's figure time, nine in ten of them minor
-    ticks of log axes). The marks are the ticks' own markers, sizes, colours and places (the
-    locations in view, those of major ticks left out, as matplotlib draws them) and the
-    minor locator is then a NullLocator. An axis with minor labels or a minor grid keeps
-    its ticks. Of a panel whose view is final (as :func:`render` tidies it)."""
-    from matplotlib.lines import Line2D
+    """Each axis's unlabelled minor ticks as the marks of one line a side instead of a tick
+    object each: matplotlib makes three lines and two texts for every tick (0.7 ms apiece, a
+    third of the default scene's figure time, nine in ten of them minor ticks of log axes).
+    The marks (:class:`~powderbreak.plotting._ticks.MinorTickMarks`) take the axis's minor
+    locator, which is then a NullLocator, and work out their places and look as matplotlib
+    would, each time they are drawn. Left as matplotlib's ticks: an axis with minor labels,
+    a panel with a grid (matplotlib draws ticks and gridlines axis by axis), and an axis
+    shared with a panel that is not among ``axes`` or does not qualify (axes that share an
+    axis share its locator)."""
     from matplotlib.ticker import NullFormatter, NullLocator
 
-    from ._ticks import in_view
-    marks = []
+    from ._ticks import MinorTickMarks
+    tidied = {id(ax) for ax in axes}
+
+    def gridded(ax):
+        return any(tick.gridline.get_visible() for a in (ax.xaxis, ax.yaxis)
+                   for tick in (a.get_major_ticks(1)[0], a.get_minor_ticks(1)[0]))
+
+    def qualifies(ax, name):
+        axis = getattr(ax, f"{name}axis")
+        return (id(ax) in tidied and not gridded(ax)
+                and isinstance(axis.get_minor_formatter(), NullFormatter))
+
+    done = set()
     for ax in axes:
-        for axis in (ax.xaxis, ax.yaxis):
-            if (isinstance(axis.get_minor_locator(), NullLocator) or not axis.get_visible()
-                    or not isinstance(axis.get_minor_formatter(), NullFormatter)):
+        for name in ("x", "y"):
+            axis = getattr(ax, f"{name}axis")
+            locator = axis.get_minor_locator()
+            if id(axis.minor) in done or isinstance(locator, NullLocator):
                 continue
-            template = axis.get_minor_ticks(1)[0]
-            if template.gridline.get_visible():
+            done.add(id(axis.minor))
+            siblings = getattr(ax, f"get_shared_{name}_axes")().get_siblings(ax)
+            if not all(qualifies(other, name) for other in siblings):
                 continue
-            places = np.asarray(axis.get_minorticklocs(), float)
-            marks.append((ax, axis, template, places[in_view(axis, places)]))
-    # only now: axes that share an axis share its locator
-    for ax, axis, template, places in marks:
-        axis.set_minor_locator(NullLocator())
-        for tick_line in (template.tick1line, template.tick2line):
-            if not tick_line.get_visible() or places.size == 0:
-                continue
-            at = np.full(places.shape, (tick_line.get_ydata() if axis is ax.xaxis
-                                        else tick_line.get_xdata())[0], float)
-            line = Line2D(*((places, at) if axis is ax.xaxis else (at, places)))
-            line.update_from(tick_line)
-            line.set(gid=_marks_gid(axis), label="_minor ticks", clip_on=False, in_layout=False,
-                     zorder=axis.get_zorder(), linestyle="none")
-            ax.add_artist(line)
+            null = NullLocator()
+            axis.set_minor_locator(null)             # the siblings' too: one ticker
+            for other in siblings:
+                other_axis = getattr(other, f"{name}axis")
+                for line in [m for m in other.get_lines() if isinstance(m, MinorTickMarks)
+                             and m.tick_axis is other_axis]:
+                    line.remove()                    # marks a later minorticks_on undid
+                for side in ("tick1line", "tick2line"):
+                    other.add_artist(MinorTickMarks(other_axis, locator, null, side))
 
 
 _SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
