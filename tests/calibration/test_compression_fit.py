@@ -160,7 +160,8 @@ def test_failure_stress_errors_carry_the_modulus_and_the_wall_errors(table):
     for c in cc.CRITERIA:
         assert given.strength_errors[c] == pytest.approx(
             given.modulus_error * given.strengths[c] / given.modulus, rel=1e-12)
-    singular = cc._strength_errors(table, p.modulus, np.inf, p.wall, np.inf, np.nan, x)
+    singular = cc._strength_errors(table, p.strengths, p.modulus, np.inf, p.wall, np.inf,
+                                   np.nan, x)
     assert all(v == np.inf for v in singular.values())
 
 

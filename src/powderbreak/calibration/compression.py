@@ -316,10 +316,11 @@ class ParticleFit:
     failure_steps: dict = None         # criterion -> the stress's step to the point before
 
 
-def _strength_errors(table, modulus, modulus_error, wall, wall_error, correlation,
+def _strength_errors(table, strengths, modulus, modulus_error, wall, wall_error, correlation,
                      failure_ratio) -> dict:
-    """Each criterion's failure-stress standard error (Pa) of one particle: σ_f = E m(t/a,
-    δ_f/a), m the table's failure measure over E, to first order in the errors of E and t/a
+    """Each criterion's failure-stress standard error (Pa) of one particle, whose failure
+    stresses (Pa, criterion → σ_f) are ``strengths``: σ_f = E m(t/a, δ_f/a), m the table's
+    failure measure over E, to first order in the errors of E and t/a
     with their correlation ρ: var = (m σ_E)² + (E m' σ_t)² + 2ρ (m σ_E)(E m' σ_t), m' the
     secant of m over t/a ± σ_t (one-sided at the table's walls). The slope is taken at the
     δ_f/a read, held within both walls' curves."""
@@ -329,7 +330,7 @@ def _strength_errors(table, modulus, modulus_error, wall, wall_error, correlatio
     below, above = max(wall - wall_error, lo), min(wall + wall_error, hi)
     errors = {}
     for c in CRITERIA:
-        m = float(table.measure(c, wall, failure_ratio)[0])
+        m = strengths[c] / modulus
         slope = 0.0
         if wall_error > 0 and above > below:
             x = min(failure_ratio, table.max_displacement(below), table.max_displacement(above))
@@ -567,7 +568,8 @@ def identify(tests, poisson=0.3, wall=None, modulus=None, table=None, cache_dir=
                   for c in CRITERIA} if before.size else None)
         particles.append(ParticleFit(t.name, t.radius, E, sE, tw, st, corr, strengths, xf, res,
                                      fitted, t.displacement, t.force,
-                                     _strength_errors(table, E, sE, tw, st, corr, x_read),
+                                     _strength_errors(table, strengths, E, sE, tw, st, corr,
+                                                      x_read),
                                      steps))
     if lower_bounds:
         notes.append(f"{len(lower_bounds)} particles fail beyond the compression table's "

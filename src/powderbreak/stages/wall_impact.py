@@ -138,7 +138,7 @@ def summarise(res, ctx, run: _FirstBend, critical_wall):
 
 
 def hardest_impact_answer(radii, run: _FirstBend, critical_wall,
-                          energy_name="Hertz (5.8)") -> str:
+                          energy_name=ENERGY_NAMES["hertz"]) -> str:
     """The answer 'Followed through the first bend, particles of … strike the outer wall at up
     to … m/s …; the hardest impact … times the particle–wall critical energy'."""
     f, st = run.field, run.impacts.stokes_number
