@@ -8,6 +8,8 @@ import pytest
 from scene_texts import light_line
 
 from powderbreak.cli import main
+from powderbreak.scenes import load_scene
+from powderbreak.stages import STAGES
 
 
 def test_scenes_lists_builtins(capsys):
@@ -93,7 +95,11 @@ def test_default_scene_end_to_end(tmp_path, capsys):
         assert (out / fig).stat().st_size > 1000 and f"]({fig})" in md
         assert f'src="{fig}"' not in html
     assert html.count('src="data:image/png;base64,') >= len(s["figures"])
-    assert len(s["figures"]) == 20
+    # the figures the scene lists, and the others of its stages named as left out
+    scene = load_scene("infant_formula")
+    assert s["figures"] == [f"{f}.png" for st in s["stages_run"]
+                            for f in STAGES[st["name"]].figure_names if scene.draws(f)]
+    assert len(s["figures"]) == 12 and len(s["figures_left_out"]) == 8
     for csv in s["tables"].values():        # the tables are linked from the report
         assert f'href="{csv}"' in html and f"]({csv})" in md
     assert "bulk_density_change_percent" in r["bulk_density"]
@@ -115,8 +121,7 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     assert (out / "report.md").read_text().startswith("# powderbreak report: infant_formula")
     # a second run comes from the cache, and every figure held its fixed margins
     from powderbreak.report import report_scene
-    from powderbreak.scenes import load_scene
-    run = report_scene(load_scene("infant_formula"), out, progress=False).run
+    run = report_scene(scene, out, progress=False).run
     assert run.figures_relaid == {}
     s2 = json.loads((out / "summary.json").read_text())
     assert all(x["cached"] for x in s2["stages_run"])

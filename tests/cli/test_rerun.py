@@ -28,7 +28,7 @@ def test_a_builtin_scene_reruns_bit_for_bit_from_its_folder(tmp_path):
     shipped = (resources.files("powderbreak.scenes") / "builtin" / "critical_energy.toml")
     assert (first / "scene.toml").read_text(encoding="utf-8") == shipped.read_text(encoding="utf-8")
     s = _summary(first)
-    assert s["schema_version"] == 2 and s["command"] and s["platform"]
+    assert s["schema_version"] == 3 and s["command"] and s["platform"]
     rows = {r["path"]: r for r in s["inputs"]["parameters"]}
     assert rows["material.young_modulus"]["unit"] == "Pa" and rows["material.young_modulus"]["source"]
     assert all(r["source"] for r in s["inputs"]["parameters"] + s["inputs"]["options"])

@@ -344,3 +344,42 @@ def test_a_rerun_gives_what_a_run_of_the_changed_scene_gives(tmp_path):
     assert len(rerun._reuse["fracture_rate"]) == 1                 # the relative speeds, kept
     with pytest.raises(ParameterError, match="not in the run's plan"):
         rerun({"stress_depth": {"tolerance": 0.1}})
+
+
+def test_a_scene_draws_only_the_figures_it_lists(monkeypatch, tmp_path):
+    """A figures list draws those figures and no others, a stage with none of them does not
+    build any, and a run that draws them all does not take the selection from the cache."""
+    def no_drift_figures(result, ctx):
+        raise AssertionError("a stage none of whose figures the scene draws built them")
+    monkeypatch.setitem(STAGES._items, "drift", dataclasses.replace(STAGES["drift"],
+                                                                    figures=no_drift_figures))
+    text = ('outputs = ["critical_energy", "drift_velocity"]\n[sizes]\ncount = 3\n'
+            '[drift]\nfull_model_radii = [5e-6]\n')
+    chosen = parse_scene('figures = ["hertz_axis_stress"]\n' + text)
+    assert chosen.figure_names == ("hertz_axis_stress",)
+    assert chosen.draws("hertz_axis_stress") and not chosen.draws("critical_energy_map")
+    run = run_scene(chosen, cache_dir=tmp_path, progress=False, jobs=1, figures=("png",))
+    assert [f.name for f in run.figures["hertz"]] == ["hertz_axis_stress"]
+    assert run.figures["drift"] == [] and run.figures["flow"] == []
+    monkeypatch.setitem(STAGES._items, "drift", dataclasses.replace(
+        STAGES["drift"], figures=lambda result, ctx: []))
+    every = run_scene(parse_scene(text), cache_dir=tmp_path, progress=False, jobs=1,
+                      figures=("png",))
+    assert all(every.cached.values())
+    assert [f.name for f in every.figures["hertz"]] == ["hertz_axis_stress",
+                                                       "critical_energy_map"]
+    again = run_scene(chosen, cache_dir=tmp_path, progress=False, jobs=1, figures=("png",))
+    assert [f.name for f in again.figures["hertz"]] == ["hertz_axis_stress"]
+    assert again.figures["hertz"][0].png == run.figures["hertz"][0].png
+
+
+def test_drawn_builds_only_the_figures_asked_for():
+    from powderbreak.pipeline.stage import StageContext, drawn
+
+    def never():
+        raise AssertionError("drew a figure not asked for")
+    ctx = StageContext(params=None, options=None, radii=None, inputs={},
+                       figures=frozenset({"b"}))
+    assert drawn(ctx, {"a": never, "b": lambda: "B", "c": never}) == ["B"]
+    every = dataclasses.replace(ctx, figures=None)
+    assert drawn(every, {"a": lambda: "A", "b": lambda: "B"}) == ["A", "B"]

@@ -3,8 +3,9 @@ text cut off at the figure's edge or overlapping another panel, and no marker cu
 frame (the render's own check: ``layout_problems`` and ``clipped_markers``).
 
 The scenes that other tests run in full (the default scene, report_regime, plant_regime,
-solid_sphere_check, hollow_particles) run as shipped: their stages and figures come from the
-session's cache when those tests ran first, and fill it for them otherwise. The two sweeps
+solid_sphere_check, hollow_particles) run as shipped, except that a scene listing its figures
+draws every figure of its stages here: their stages (and figures) come from the session's
+cache when those tests ran first, and fill it for them otherwise. The two sweeps
 (plant_air_speed, plant_long_line) run at their air speeds' ends and the line's own loading,
 on a coarser grid with the fewest tracked entries: the data behind the figures changes, not
 what is drawn."""
@@ -30,6 +31,8 @@ def _reduced(name: str) -> dict:
     text = (resources.files("powderbreak.scenes") / "builtin" / f"{name}.toml").read_text(
         encoding="utf-8")
     data = tomllib.loads(text)
+    if isinstance(data.get("figures"), list):
+        data["figures"] = True          # every figure its stages draw, not only its choice
     if name in _REDUCED:
         for table, values in _REDUCED[name].items():
             data.setdefault(table, {}).update(values)
@@ -45,8 +48,15 @@ _WITH_FIGURES = [n for n in builtin_scene_names() if _reduced(n).get("figures", 
 
 def test_every_built_in_scene_with_figures_is_covered():
     from powderbreak.parameter_sets import PARAMETER_SETS
+    from powderbreak.pipeline import plan_scene
+    from powderbreak.stages import STAGES
     assert {"infant_formula", "plant_regime", "plant_air_speed", "plant_long_line",
             "hollow_particles"} <= set(_WITH_FIGURES)
+    # and so every figure of every stage, the default scene's left-out ones too
+    scenes = [scene_from_data(_reduced(n), default_name=n) for n in _WITH_FIGURES]
+    drawn = {f for sc in scenes for st in plan_scene(sc).order
+             for f in STAGES[st].figure_names if sc.draws(f)}
+    assert drawn == {f for st in STAGES.values() for f in st.figure_names}
     assert set(_REDUCED) <= set(_WITH_FIGURES)
     assert PARAMETER_SETS["infant_formula_agglomerates"].conditions.mass_loading == _LOADING
 

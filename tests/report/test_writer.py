@@ -155,8 +155,24 @@ def test_summary_is_strict_json_with_null_for_what_does_not_exist(report):
         raise AssertionError(f"summary.json holds {token}")
     text = (report / "summary.json").read_text(encoding="utf-8")
     s = json.loads(text, parse_constant=refuse)
-    assert s["schema_version"] == 2
+    assert s["schema_version"] == 3
     values = [q["value"] for stage in s["results"].values() for q in stage.values()]
     values += [c[k] for c in s["checks"] for k in ("error", "tolerance", "rate")]
     assert not any(isinstance(v, str) and v.lower() in ("nan", "inf", "-inf") for v in values)
     assert any(c["rate"] is None for c in s["checks"])          # checks without a rate: null
+
+
+def test_the_report_names_the_figures_a_scene_leaves_out(tmp_path, report):
+    out = tmp_path / "chosen"
+    report_scene(parse_scene('outputs = ["critical_energy"]\nfigures = ["critical_energy_map"]'
+                             '\n[sizes]\ncount = 3\n'), out, cache_dir=tmp_path / "c",
+                 progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["figures"] == ["critical_energy_map.png"]
+    assert s["figures_left_out"] == ["hertz_axis_stress"]
+    assert sorted(p.name for p in out.glob("*.png")) == ["critical_energy_map.png"]
+    assert ("the scene's `figures` list leaves out 1 figure of its stages: hertz_axis_stress."
+            in (out / "report.md").read_text())
+    every = json.loads((report / "summary.json").read_text())    # figures = true
+    assert every["figures_left_out"] == [] and every["figures"]
+    assert "leaves out" not in (report / "report.md").read_text()

@@ -170,6 +170,12 @@ class _StageTasks:
             rank[name] = self.stages[name].cost + max(after, default=0.0)
         return rank
 
+    def _figures_of(self, stage) -> frozenset | None:
+        """The figures of ``stage`` the scene draws (``None``: all of them)."""
+        if self.scene.figure_names is None:
+            return None
+        return frozenset(f for f in stage.figure_names if self.scene.draws(f))
+
     def context(self, name, outputs, progress):
         return stage_context(self.scene, self.plan, name, outputs, progress=progress,
                              use_cache=self.use_cache, cache_dir=self.cache_dir,
@@ -191,7 +197,8 @@ class _StageTasks:
             stage = self.stages[name]
             done[name] = part
             outputs.update(part.result.outputs)
-            ctx = self.context(name, outputs, _quiet)
+            ctx = dataclasses.replace(self.context(name, outputs, _quiet),
+                                      figures=self._figures_of(stage))
             figures = _figure_task(stage, part.result, ctx, self.keys[name], self.formats,
                                    compute=False)
             if figures is None:
@@ -325,14 +332,17 @@ def _result_task(stage, ctx: StageContext, key, compute=True) -> _Outcome | None
 
 
 def _figure_task(stage, result, ctx, key, formats, compute=True):
-    """(the stage's rendered figures, seconds): none unless asked for, from the cache, or
+    """(the stage's rendered figures, seconds): none unless asked for (``formats``, and of
+    them the figures ``ctx.figures`` names), from the cache, or
     rendered and stored (in this process or a worker); ``None`` if they are not in the
     cache and ``compute`` is false. A warm run thus imports no matplotlib."""
-    if formats is None or stage.figures is None:
+    if formats is None or stage.figures is None or ctx.figures == frozenset():
         return [], 0.0
     cache = ResultCache(ctx.cache_dir, enabled=ctx.use_cache)
     t0 = time.perf_counter()
     entry = f"{stage.name}-figures-{'-'.join(formats)}"
+    if ctx.figures is not None and ctx.figures != set(stage.figure_names):
+        entry += "-" + "-".join(sorted(ctx.figures))            # a scene's selection
     figures = cache.load(entry, key, expect=list)
     if figures is None:
         if not compute:
@@ -345,6 +355,8 @@ def _figure_task(stage, result, ctx, key, formats, compute=True):
             if spec.name not in stage.figure_names:
                 raise RuntimeError(f"stage {stage.name!r} drew figure {spec.name!r}, not among "
                                    f"its declared figures {stage.figure_names}")
+            if not ctx.draws(spec.name):
+                continue                 # a figure the scene leaves out, built all the same
             problems, defects = [], []
             files = render(spec.figure, formats, problems=problems, defects=defects)
             figures.append(RenderedFigure(spec.name, spec.caption, files, tuple(problems),

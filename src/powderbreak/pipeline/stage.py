@@ -181,6 +181,13 @@ class FigureSpec:
     figure: Any
 
 
+def drawn(ctx, drawings: Mapping[str, Callable[[], FigureSpec]]) -> list[FigureSpec]:
+    """A stage's figures as ``figures`` returns them: each of ``drawings`` (file stem → a
+    function that draws it) that ``ctx`` asks for, drawn in their order; the others are not
+    drawn at all."""
+    return [draw() for name, draw in drawings.items() if ctx.draws(name)]
+
+
 @dataclass(frozen=True)
 class StageContext:
     """What a stage's ``run`` sees: the scene's parameters, its own options, the particle
@@ -190,7 +197,9 @@ class StageContext:
     choice). ``reuse``: in a chain run again and again with other options
     (:class:`~powderbreak.pipeline.runner.Rerun`), a dict the caller keeps for this stage while
     its inputs stay the same: the stage may keep there what depends only on its inputs and
-    on options it names in the key, and find it again; ``None`` in an ordinary run."""
+    on options it names in the key, and find it again; ``None`` in an ordinary run.
+    ``figures``: the figures (file stems) a stage's ``figures`` function is asked for
+    (``None``: all of them); it may leave out the work of the others (:meth:`draws`)."""
 
     params: Any
     options: Any
@@ -201,6 +210,11 @@ class StageContext:
     cache_dir: Any = None
     workers: Any = "auto"
     reuse: dict | None = None
+    figures: frozenset | None = None
+
+    def draws(self, figure: str) -> bool:
+        """Whether the figure with file stem ``figure`` is asked for."""
+        return self.figures is None or figure in self.figures
 
 
 @dataclass(frozen=True)

@@ -122,6 +122,7 @@ def summary(run, figure_files, table_files, sweep=None) -> dict:
         "answers": {q: a for n in run.plan.order for q, a in run.results[n].answers.items()},
         "warnings": {n: run.results[n].warnings for n in run.plan.order},
         "figures": figure_files,
+        "figures_left_out": figures_left_out(run),
         "files": [f for n in run.plan.order for f in run.results[n].files],
         "tables": table_files,
         "inputs": inputs(run),
@@ -135,8 +136,9 @@ def summary(run, figure_files, table_files, sweep=None) -> dict:
 
 #: the layout of summary.json: 2 adds ``inputs`` (every resolved input with its unit and
 #: source, and the scene as resolved, which ``powderbreak rerun`` reads), ``command``,
-#: ``platform`` and ``commit``
-SUMMARY_SCHEMA = 2
+#: ``platform`` and ``commit``; 3 adds ``figures_left_out`` (the figures a scene's
+#: ``figures`` list leaves out)
+SUMMARY_SCHEMA = 3
 
 
 def option_rows(scene, stages) -> list[tuple[str, object, str, str]]:
@@ -305,6 +307,16 @@ def _convergence_blocks(run, convergence):
                    FigureBlock("convergence.png", "Error against run time of the kernels.")]
 
 
+def figures_left_out(run) -> list[str]:
+    """The figures (file stems) of the stages that ran that the scene's ``figures`` list
+    leaves out (none when it draws all of them, or none at all)."""
+    scene = run.scene
+    if not scene.figures or scene.figure_names is None:
+        return []
+    return [f for n in run.plan.order for f in scene.stages[n].figure_names
+            if not scene.draws(f)]
+
+
 def _document(run, figures_by_stage, table_files, convergence=(None, None),
               sweep=None, sweep_files=()) -> list:
     from ..stages import STAGES
@@ -332,6 +344,12 @@ def _document(run, figures_by_stage, table_files, convergence=(None, None),
                           else "") + "summary.json's inputs hold every value above at full "
                          "precision, with the scene as resolved: `powderbreak rerun <this "
                          "folder>` computes the report again.")]
+    left_out = figures_left_out(run)
+    if left_out:
+        blocks.append(Paragraph(
+            f"Figures: the scene's `figures` list leaves out {len(left_out)} "
+            f"figure{'s' if len(left_out) != 1 else ''} of its stages: {', '.join(left_out)}. "
+            "With `figures = true` in the scene, every one is drawn."))
     answers = {q: (n, run.results[n].answers[q]) for n in run.plan.order
                for q in run.results[n].answers}
     if answers:

@@ -6,7 +6,8 @@ suggesting a close match)::
     name = "infant_formula"          # default: the file name
     description = "..."
     outputs = ["critical_energy", ...]   # what the run must produce; required, non-empty
-    figures = true                   # draw the figures of the stages that run
+    figures = true                   # draw the figures of the stages that run; false: none;
+                                     # ["bulk_density", ...]: only these (file stems)
     figure_formats = ["png", "svg"]  # PNG (160 dpi) always; "svg" and "pdf" beside it
 
     [parameters]                     # a named parameter set, with overrides
@@ -94,6 +95,13 @@ class Scene:
     text: str = field(default="", hash=False, compare=False, repr=False)
     #: the scene's own [sweep], run beside it for its report (``None``: none)
     sweep: SweepSpec | None = field(default=None, hash=False, compare=False)
+    #: the figures (file stems) the scene draws when ``figures`` is true: ``None``, every
+    #: figure of the stages that run; else only these (each a figure of a planned stage)
+    figure_names: tuple[str, ...] | None = None
+
+    def draws(self, figure: str) -> bool:
+        """Whether the scene draws the figure with file stem ``figure`` (of a stage it runs)."""
+        return self.figures and (self.figure_names is None or figure in self.figure_names)
 
     def set_options(self, stage: str) -> tuple[str, ...]:
         """The names of the options of ``stage`` the scene sets itself (the rest are the
@@ -199,7 +207,10 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
         raise SceneError(f"name = {name!r}: allowed letters, digits, '_', '-', '.' only "
                          "(it names the output folder)")
     description = _typed(data.get("description", ""), str, "description")
-    figures = _typed(data.get("figures", True), bool, "figures")
+    figures = data.get("figures", True)
+    if not isinstance(figures, (bool, list)):
+        raise SceneError(f"figures = {figures!r}: expected true, false or a list of figure "
+                         "names")
     figure_formats = _figure_formats(data.get("figure_formats", ["png"]))
     outputs = _outputs(data.get("outputs"), stages)
     overrides = _typed(data.get("parameters", {}), dict, "parameters")
@@ -221,10 +232,11 @@ def scene_from_data(data: dict, source: str = "<data>", default_name: str = "sce
             stages[stage].validate(options[stage], params, radii)
     from ..stages._critical import check_one_critical_energy
     check_one_critical_energy(order, options)
+    figure_names = None if isinstance(figures, bool) else _figure_names(figures, order, stages)
     scene = Scene(name=name, description=description, parameters=params, outputs=outputs,
-                  figures=figures, sizes=sizes, options=options, overrides=overrides,
+                  figures=bool(figures), sizes=sizes, options=options, overrides=overrides,
                   source=source, parsed=data, figure_formats=figure_formats, stages=stages,
-                  sources=sources, text=text, sweep=sweep)
+                  sources=sources, text=text, sweep=sweep, figure_names=figure_names)
     if sweep is not None:
         # the scene's own sweep: every variant a valid scene, every output one its plan reports
         check_outputs(order, sweep.outputs)
@@ -408,6 +420,28 @@ def _figure_formats(value) -> tuple[str, ...]:
                              f"{close_matches(str(f), FORMATS)}")
     # PNG is always written: the HTML report shows it
     return ("png",) + tuple(f for f in dict.fromkeys(value) if f != "png")
+
+def _figure_names(value: list, order, stages) -> tuple[str, ...]:
+    """A scene's list of figures to draw: each the file stem of a figure of a stage the scene
+    runs, none twice, at least one (``figures = false`` draws none)."""
+    drawn = {f: s for s in order for f in stages[s].figure_names}
+    if not value:
+        raise SceneError("figures = []: name at least one figure, or write figures = false "
+                         "for none")
+    for i, name in enumerate(value):
+        if not isinstance(name, str):
+            raise SceneError(f"figures[{i}] = {name!r}: expected a figure's name (a string)")
+        if name not in drawn:
+            every = {f: s.name for s in stages.values() for f in s.figure_names}
+            why = (f"a figure of stage {every[name]!r}, which this scene does not run"
+                   if name in every else "not a figure of any stage"
+                   f"{close_matches(name, sorted(drawn))}")
+            raise SceneError(f"figures[{i}] = {name!r}: {why}; the stages this scene runs "
+                             f"draw {', '.join(sorted(drawn))}")
+        if name in value[:i]:
+            raise SceneError(f"figures[{i}] = {name!r}: named twice")
+    return tuple(value)
+
 
 _TYPE_WORDS = {str: "a string", bool: "true or false", dict: "a table", list: "an array",
                int: "an integer", float: "a number"}

@@ -10,7 +10,8 @@ import numpy as np
 from .. import hertz as hz
 from ..fem.table_axes import (DEFAULT_STRENGTHS, DEFAULT_WALLS, FINITE_STRENGTHS, LINEAR_LIMIT,
                               SOLID, is_solid)
-from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.stage import (Check, FigureSpec, Quantity, Stage, StageResult, Table, drawn,
+                              option)
 from ..pipeline.questions import CRITICAL_ENERGY
 from ._registry import STAGES
 
@@ -279,9 +280,13 @@ def figures(result, ctx):
     nu = ctx.params.material.poisson_ratio
     e_prime = float(hz.plane_strain_modulus(1.0, nu))
     table = result.outputs["corrected_energy"]
-    return [_force_figure(table, e_prime), _pressure_figure(result.extras["profiles"], e_prime),
-            _failure_start_figure(result.extras["starts"], ctx.options.profile_contact_radius),
-            _correction_map_figure(table)]
+    drawings = {
+        "contact_force": lambda: _force_figure(table, e_prime),
+        "contact_pressure": lambda: _pressure_figure(result.extras["profiles"], e_prime),
+        "failure_start": lambda: _failure_start_figure(result.extras["starts"],
+                                                       ctx.options.profile_contact_radius),
+        "correction_map": lambda: _correction_map_figure(table)}
+    return drawn(ctx, drawings)
 
 
 def _force_figure(table, e_prime):

@@ -10,7 +10,8 @@ from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 
 from .. import hertz as hz
-from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.stage import (Check, FigureSpec, Quantity, Stage, StageResult, Table, drawn,
+                              option)
 from ._registry import STAGES
 
 
@@ -101,8 +102,14 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..plotting.figures import micrometres, new_figure
-    nu = ctx.params.material.poisson_ratio
+    """The report's Figure 6 beside the spheres' field, and the critical energy map."""
+    return drawn(ctx, {
+        "hertz_axis_stress": lambda: _axis_stress_figure(ctx.params.material.poisson_ratio),
+        "critical_energy_map": lambda: _energy_map_figure(result.outputs["critical_energy"])})
+
+
+def _axis_stress_figure(nu):
+    from ..plotting.figures import new_figure
     zeta = np.linspace(0.0, 6.0, 301)
     fig, ax = new_figure()
     ax.plot(zeta, hz.cylinder_axis_stress(zeta, 1.0, 1.0), label="two cylinders σ_z/p0 (5.9)")
@@ -114,20 +121,23 @@ def figures(result, ctx):
     ax.set_ylabel("stress / p0 (tension positive)")
     ax.set_title(f"report Figure 6 beside the sphere, ν = {nu:g}")
     ax.legend(fontsize=8)
-    field = result.outputs["critical_energy"]
-    fig2, ax2 = new_figure(colorbar="each")
+    return FigureSpec("hertz_axis_stress", "Stress below the contact against depth: the "
+                      "report's two-cylinder curve (5.9, its Figure 6) beside the Huber field of "
+                      "two spheres, which decays much faster.", fig)
+
+
+def _energy_map_figure(field):
+    from ..plotting.figures import micrometres, new_figure
+    fig, ax = new_figure(colorbar="each")
     a = micrometres(field.radii)
-    mesh = ax2.pcolormesh(a, a, np.log10(field.energy), shading="auto")
-    ax2.set_xscale("log")
-    ax2.set_yscale("log")
-    ax2.set_xlabel("radius a (µm)")
-    ax2.set_ylabel("radius α (µm)")
-    fig2.colorbar(mesh, ax=ax2, label="log10 critical energy E_r (J), (5.8)")
-    return [FigureSpec("hertz_axis_stress", "Stress below the contact against depth: the "
-                       "report's two-cylinder curve (5.9, its Figure 6) beside the Huber field of "
-                       "two spheres, which decays much faster.", fig),
-            FigureSpec("critical_energy_map", "Critical energy (5.8) of a collision between "
-                       "radii a and α.", fig2)]
+    mesh = ax.pcolormesh(a, a, np.log10(field.energy), shading="auto")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("radius a (µm)")
+    ax.set_ylabel("radius α (µm)")
+    fig.colorbar(mesh, ax=ax, label="log10 critical energy E_r (J), (5.8)")
+    return FigureSpec("critical_energy_map", "Critical energy (5.8) of a collision between "
+                      "radii a and α.", fig)
 
 
 def validate(options, params, radii):

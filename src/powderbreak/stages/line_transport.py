@@ -10,7 +10,8 @@ import numpy as np
 from .. import conveying as cv
 from .. import tracking as tk
 from .. import transport as tr
-from ..pipeline.stage import Check, FigureSpec, Quantity, Stage, StageResult, Table, option
+from ..pipeline.stage import (Check, FigureSpec, Quantity, Stage, StageResult, Table, drawn,
+                              option)
 from ._registry import STAGES
 
 
@@ -197,9 +198,19 @@ def run(ctx) -> StageResult:
 
 
 def figures(result, ctx):
-    from ..plotting.figures import micrometres, new_figure
+    """The solids speed along the line; with a bend, the first bend's impacts and hits."""
     line = result.outputs["line_transport"]
-    a = micrometres(ctx.radii)
+    drawings = {"solids_speed": lambda: _speed_figure(line, ctx.radii)}
+    if line.bends:
+        drawings["bend_impacts"] = lambda: _impacts_figure(line, ctx.radii)
+        drawings["bend_hits"] = lambda: _hits_figure(line, result.extras["summaries"],
+                                                     ctx.radii)
+    return drawn(ctx, drawings)
+
+
+def _speed_figure(line, radii):
+    from ..plotting.figures import micrometres, new_figure
+    a = micrometres(radii)
     fig, ax = new_figure(margins={"bottom": 1.1})
     picks = sorted({0, len(a) // 2, len(a) - 1})
     xs = np.arange(len(line.segments) + 1)
@@ -213,16 +224,20 @@ def figures(result, ctx):
                   fontsize=7)
     ax.set_ylabel("mean axial solids speed (m/s)")
     ax.legend(fontsize=7)
-    specs = [FigureSpec("solids_speed", "Solids speed along the line per size: accelerated by "
-                        "drag in the straight runs, slowed by wall impacts and sliding in the "
-                        "bends.", fig)]
-    if not line.bends:
-        return specs
+    return FigureSpec("solids_speed", "Solids speed along the line per size: accelerated by "
+                      "drag in the straight runs, slowed by wall impacts and sliding in the "
+                      "bends.", fig)
+
+
+def _impacts_figure(line, radii):
+    import matplotlib
+    from matplotlib.colors import BoundaryNorm
+
+    from ..plotting.figures import micrometres, new_figure
+    a = micrometres(radii)
     first = line.bends[0].impacts
     fig2, ax2 = new_figure(colorbar="each")
     imp = first.impacts
-    import matplotlib
-    from matplotlib.colors import BoundaryNorm
     # the impact number is an integer: one colour per number, the last for "that or more"
     top = int(min(max(imp["order"].max(initial=1), 2), 8))
     bounds = np.arange(0.5, top + 1.5)
@@ -242,11 +257,16 @@ def figures(result, ctx):
     ax2.set_ylabel("normal wall-impact speed (m/s)")
     # below the panel's data, off the bound line
     ax2.legend(fontsize=7, loc="lower left", framealpha=0.9)
-    specs.append(FigureSpec("bend_impacts", "Every wall impact in the first bend (one dot per "
-                            "impact and entry point), coloured by its order along the path, "
-                            "below the speed bound.", fig2))
+    return FigureSpec("bend_impacts", "Every wall impact in the first bend (one dot per "
+                      "impact and entry point), coloured by its order along the path, "
+                      "below the speed bound.", fig2)
+
+
+def _hits_figure(line, summaries, radii):
+    from ..plotting.figures import micrometres, new_figure
+    a = micrometres(radii)
     fig3, ax3 = new_figure(right_axis=True)
-    summary = dict(result.extras["summaries"])[line.bends[0].label]
+    summary = dict(summaries)[line.bends[0].label]
     ax3.semilogx(a, summary["hit_fraction"], "o-", ms=3, label="fraction touching the wall")
     ax3.fill_between(a, summary["hit_fraction"] - summary["hit_fraction_error"],
                      summary["hit_fraction"] + summary["hit_fraction_error"], alpha=0.3,
@@ -258,9 +278,8 @@ def figures(result, ctx):
     ax3.set_ylabel("fraction touching the wall")
     ax3b.set_ylabel("impacts per particle", color="C1")
     ax3.legend(fontsize=7, loc="center left")
-    specs.append(FigureSpec("bend_hits", "Fraction of the particles that reach the wall in the "
-                            "first bend and the mean number of impacts, per size.", fig3))
-    return specs
+    return FigureSpec("bend_hits", "Fraction of the particles that reach the wall in the "
+                      "first bend and the mean number of impacts, per size.", fig3)
 
 
 def validate(options, params, radii):
