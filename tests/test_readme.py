@@ -126,8 +126,8 @@ def test_readme_layout_table_matches_the_tree():
 
 
 def test_the_default_scene_draws_what_the_readme_says():
-    """The figures of the default scene's answers and the first bend's impacts, 12 of its
-    stages' 20 (the README), each of the others named in the scene's comment."""
+    """The figures of the default scene's answers, 11 of its stages' 20 (the README), each of
+    the others named in the scene's comment."""
     from powderbreak.pipeline.questions import QUESTIONS
     from powderbreak.scenes import load_scene
     scene = load_scene("infant_formula")
@@ -135,7 +135,7 @@ def test_the_default_scene_draws_what_the_readme_says():
     every = [f for s in order for f in scene.stages[s].figure_names]
     answered = {q.name for s in order for q in scene.stages[s].answers}
     shown = {f for q in QUESTIONS.values() if q.name in answered for f in q.figures}
-    assert set(scene.figure_names) == shown | {"bend_impacts"}
+    assert set(scene.figure_names) == shown
     assert f"({len(scene.figure_names)} of its stages' {len(every)})" in " ".join(README.split())
     left_out = [f for f in every if not scene.draws(f)]
-    assert len(left_out) == 8 and all(f in scene.text for f in left_out)
+    assert len(left_out) == 9 and all(f in scene.text for f in left_out)

@@ -99,7 +99,7 @@ def test_default_scene_end_to_end(tmp_path, capsys):
     scene = load_scene("infant_formula")
     assert s["figures"] == [f"{f}.png" for st in s["stages_run"]
                             for f in STAGES[st["name"]].figure_names if scene.draws(f)]
-    assert len(s["figures"]) == 12 and len(s["figures_left_out"]) == 8
+    assert len(s["figures"]) == 11 and len(s["figures_left_out"]) == 9
     for csv in s["tables"].values():        # the tables are linked from the report
         assert f'href="{csv}"' in html and f"]({csv})" in md
     assert "bulk_density_change_percent" in r["bulk_density"]
