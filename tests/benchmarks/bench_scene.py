@@ -28,10 +28,11 @@ TARGETS = {"idle": 12.0, "busy": 20.0}
 BEFORE = {("idle", "2"): 10.6, ("idle", "1"): 15.4, ("busy", "2"): 19.3, ("busy", "1"): 23.8}
 JOBS = ("2", "1")
 #: issue 24's target for the figures' share of the cold run's CPU, and this benchmark's
-#: last measurement of it before minor ticks were drawn as marks and PNG rows went
-#: unfiltered (14.7 %; 17 % before titles were fixed at the panel's top, wide log axes lost
-#: their eight minor ticks a decade and the PNGs their alpha channel)
-FIGURE_SHARE, FIGURE_SHARE_BEFORE = 0.10, 0.147
+#: last measurement of it before the default scene drew only the figures of its answers
+#: (12.7 %, its stages' 20 figures; 14.7 % before minor ticks were drawn as marks and PNG
+#: rows went unfiltered; 17 % before titles were fixed at the panel's top, wide log axes
+#: lost their eight minor ticks a decade and the PNGs their alpha channel)
+FIGURE_SHARE, FIGURE_SHARE_BEFORE = 0.10, 0.127
 
 
 def _run(tmp: Path, tag: str, cache: Path | None = None, jobs="2") -> tuple[float, dict]:
