@@ -421,6 +421,7 @@ def _figure_formats(value) -> tuple[str, ...]:
     # PNG is always written: the HTML report shows it
     return ("png",) + tuple(f for f in dict.fromkeys(value) if f != "png")
 
+
 def _figure_names(value: list, order, stages) -> tuple[str, ...]:
     """A scene's list of figures to draw: each the file stem of a figure of a stage the scene
     runs, none twice, at least one (``figures = false`` draws none)."""
