@@ -349,10 +349,10 @@ def test_a_rerun_gives_what_a_run_of_the_changed_scene_gives(tmp_path):
 def test_a_scene_draws_only_the_figures_it_lists(monkeypatch, tmp_path):
     """A figures list draws those figures and no others, a stage with none of them does not
     build any, and a run that draws them all does not take the selection from the cache."""
-    def no_drift_figures(result, ctx):
-        raise AssertionError("a stage none of whose figures the scene draws built them")
+    def must_not_draw(result, ctx):
+        raise AssertionError("figures built that the scene does not draw, or were cached")
     monkeypatch.setitem(STAGES._items, "drift", dataclasses.replace(STAGES["drift"],
-                                                                    figures=no_drift_figures))
+                                                                    figures=must_not_draw))
     text = ('outputs = ["critical_energy", "drift_velocity"]\n[sizes]\ncount = 3\n'
             '[drift]\nfull_model_radii = [5e-6]\n')
     chosen = parse_scene('figures = ["hertz_axis_stress"]\n' + text)
@@ -368,6 +368,8 @@ def test_a_scene_draws_only_the_figures_it_lists(monkeypatch, tmp_path):
     assert all(every.cached.values())
     assert [f.name for f in every.figures["hertz"]] == ["hertz_axis_stress",
                                                        "critical_energy_map"]
+    monkeypatch.setitem(STAGES._items, "hertz", dataclasses.replace(
+        STAGES["hertz"], figures=must_not_draw))          # from the cache, or it raises
     again = run_scene(chosen, cache_dir=tmp_path, progress=False, jobs=1, figures=("png",))
     assert [f.name for f in again.figures["hertz"]] == ["hertz_axis_stress"]
     assert again.figures["hertz"][0].png == run.figures["hertz"][0].png

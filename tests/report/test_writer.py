@@ -176,3 +176,19 @@ def test_the_report_names_the_figures_a_scene_leaves_out(tmp_path, report):
     every = json.loads((report / "summary.json").read_text())    # figures = true
     assert every["figures_left_out"] == [] and every["figures"]
     assert "leaves out" not in (report / "report.md").read_text()
+
+
+def test_a_listed_figure_with_nothing_to_show_is_named(tmp_path):
+    """A straight line has no bend to draw: its listed bend figure is named as not drawn."""
+    out = tmp_path / "straight"
+    report_scene(parse_scene('outputs = ["line_transport"]\nfigures = ["solids_speed", '
+                             '"bend_hits"]\n[sizes]\ncount = 3\n[[parameters.line.segments]]\n'
+                             'kind = "straight"\nlength = 5.0\n'), out,
+                 cache_dir=tmp_path / "c", progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["figures"] == ["solids_speed.png"]
+    assert s["figures_left_out"] == ["flow_profiles", "bend_impacts"]
+    md = " ".join((out / "report.md").read_text().split())
+    assert "leaves out 2 figures of its stages: flow_profiles, bend_impacts." in md
+    assert "Listed but not drawn, since its stage has nothing for them to show" in md
+    assert md.count("bend_hits") == 1

@@ -197,3 +197,17 @@ def test_a_size_file_with_volume_wider_than_the_pipe_is_refused_at_check(tmp_pat
                                          r"wider than the pipe \(diameter 0\.1 m\)"):
         load_scene(tmp_path / "big.toml")
     assert load_scene(tmp_path / "fine.toml").outputs == ("inlet_psd",)
+
+
+def test_a_changed_scene_keeps_the_listed_figures_its_stages_still_draw():
+    """A variant (a sweep's, a fit's) that no longer runs a listed figure's stage is a valid
+    scene: the list keeps what the new plan draws, or none; a list the changes set is kept."""
+    from powderbreak.scenes.model import with_changes
+    default = load_scene("infant_formula")
+    hertz = with_changes(default, {"outputs": ["critical_energy"]})
+    assert hertz.figure_names == ("hertz_axis_stress",)
+    assert hertz.parsed["figures"] == ["hertz_axis_stress"]
+    flow = with_changes(default, {"outputs": ["flow"]})
+    assert flow.figures is False and flow.figure_names is None
+    with pytest.raises(SceneError, match="figures\\[0\\] = 'bulk_density': a figure of stage"):
+        with_changes(default, {"outputs": ["flow"], "figures": ["bulk_density"]})

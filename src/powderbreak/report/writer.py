@@ -345,11 +345,16 @@ def _document(run, figures_by_stage, table_files, convergence=(None, None),
                          "precision, with the scene as resolved: `powderbreak rerun <this "
                          "folder>` computes the report again.")]
     left_out = figures_left_out(run)
-    if left_out:
-        blocks.append(Paragraph(
-            f"Figures: the scene's `figures` list leaves out {len(left_out)} "
-            f"figure{'s' if len(left_out) != 1 else ''} of its stages: {', '.join(left_out)}. "
-            "With `figures = true` in the scene, every one is drawn."))
+    drawn = {f.name for items in run.figures.values() for f in items}
+    idle = [f for f in scene.figure_names or () if f not in drawn] if scene.figures else []
+    if left_out or idle:
+        blocks.append(Paragraph(" ".join(
+            ([f"Figures: the scene's `figures` list leaves out {len(left_out)} "
+              f"figure{'s' if len(left_out) != 1 else ''} of its stages: "
+              f"{', '.join(left_out)}. With `figures = true` in the scene, its stages draw "
+              "all of their figures."] if left_out else [])
+            + ([f"Listed but not drawn, since its stage has nothing for them to show in this "
+                f"scene (a line without bends, say): {', '.join(idle)}."] if idle else []))))
     answers = {q: (n, run.results[n].answers[q]) for n in run.plan.order
                for q in run.results[n].answers}
     if answers:

@@ -266,7 +266,9 @@ def with_changes(scene: Scene, changes: dict, *, name: str | None = None,
                  source: str | None = None, drop=()) -> Scene:
     """A new scene: ``scene`` with dotted keys set (``{"parameters.conditions.air_speed":
     25.0, "outputs": ["fracture_rate"]}``), the dotted keys in ``drop`` removed, without its
-    [sweep] (a variant is a plain scene), validated as a scene file is."""
+    [sweep] (a variant is a plain scene), validated as a scene file is. A ``figures`` list the
+    changes leave alone keeps the figures of the stages the new scene runs (none left:
+    ``figures = false``)."""
     data = scene_data(scene)
     data.pop("sweep", None)
     for key in drop:
@@ -279,7 +281,20 @@ def with_changes(scene: Scene, changes: dict, *, name: str | None = None,
     for key, value in changes.items():
         _assign(data, key, value)
     data["name"] = name or scene.name
+    listed = data.get("figures")
+    if not isinstance(listed, list) or "figures" in changes:
+        return scene_from_data(data, source or scene.source)
+    # the scene's figures list, kept for the stages the changed scene still runs (a variant
+    # that no longer plans a listed figure's stage is a valid scene all the same)
+    every = scene_from_data({**data, "figures": True}, source or scene.source)
+    planned = {f for s in _plan_order(every) for f in every.stages[s].figure_names}
+    data["figures"] = [f for f in listed if f in planned] or False
     return scene_from_data(data, source or scene.source)
+
+
+def _plan_order(scene: Scene) -> list[str]:
+    from ..pipeline.plan import plan_scene
+    return plan_scene(scene).order
 
 
 @dataclass(frozen=True)
