@@ -236,24 +236,22 @@ def read_compression(path) -> list[ParticleTest]:
 
 @dataclass(frozen=True)
 class Estimate:
-    """A parameter over the particles: mean, its error, spread (standard deviation over
-    particles), number of particles, unit, and ``reading``: the part of the error a failure
-    read at the curves' last points leaves whatever the number of particles (0 but for
-    failure stresses; :func:`_reading_error`). ``error`` is the standard error of the mean
-    and ``reading`` in quadrature."""
+    """A parameter over the particles: mean, the standard error of the mean, spread
+    (standard deviation over particles), number of particles, unit, and ``reading``: the
+    part of the error a failure read at the curves' last points leaves whatever the number
+    of particles (0 but for failure stresses; :func:`_reading_error`)."""
 
     mean: float
-    error: float
+    standard_error: float
     spread: float
     count: int
     unit: str
     reading: float = 0.0
-    #: the standard error of the mean over the particles, without the reading's part
-    standard_error: float = None
 
-    def __post_init__(self):
-        if self.standard_error is None:
-            object.__setattr__(self, "standard_error", self.error)
+    @property
+    def error(self) -> float:
+        """The mean's error: the standard error and the failure reading's in quadrature."""
+        return float(np.hypot(self.standard_error, self.reading))
 
     def describe(self, fmt=".4g") -> str:
         unit = "" if self.unit == DIMENSIONLESS else f" {self.unit}"
@@ -272,8 +270,7 @@ def _estimate(values, errors, unit, reading=0.0) -> Estimate:
     # the scatter over the particles holds their fit errors already; the particles' own
     # errors are the floor where a few particles agree by chance
     se = float(max(spread, np.sqrt(np.mean(e**2))) / np.sqrt(n))
-    return Estimate(float(np.mean(v)), float(np.hypot(se, reading)), spread, n, unit,
-                    float(reading), se)
+    return Estimate(float(np.mean(v)), se, spread, n, unit, float(reading))
 
 
 def _reading_error(steps) -> float:

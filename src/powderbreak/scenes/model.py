@@ -286,15 +286,11 @@ def with_changes(scene: Scene, changes: dict, *, name: str | None = None,
         return scene_from_data(data, source or scene.source)
     # the scene's figures list, kept for the stages the changed scene still runs (a variant
     # that no longer plans a listed figure's stage is a valid scene all the same)
+    from ..pipeline.plan import plan_scene
     every = scene_from_data({**data, "figures": True}, source or scene.source)
-    planned = {f for s in _plan_order(every) for f in every.stages[s].figure_names}
+    planned = {f for s in plan_scene(every).order for f in every.stages[s].figure_names}
     data["figures"] = [f for f in listed if f in planned] or False
     return scene_from_data(data, source or scene.source)
-
-
-def _plan_order(scene: Scene) -> list[str]:
-    from ..pipeline.plan import plan_scene
-    return plan_scene(scene).order
 
 
 @dataclass(frozen=True)
